@@ -1,0 +1,16 @@
+//! Pure physics of the vehicle: no I/O, no MAVLink, no wall clock. Time enters as a step length.
+//!
+//! Frames inside: world NED, body FRD (see `crate::frames` for the paper's z-up frames).
+
+mod airframe;
+mod environment;
+mod integrator;
+mod plant;
+mod rigid_body;
+mod state;
+
+pub use airframe::{Airframe, Motor, Spin};
+pub use environment::{Environment, GROUND_DOWN_M};
+pub use plant::{Accelerations, Plant};
+pub use rigid_body::rotor_wrench;
+pub use state::{BodyState, ExternalWrench};

@@ -1,0 +1,9 @@
+//! firedrone-sitl: a software-in-the-loop autopilot for the high-rise firefighting quadrotor of
+//! "The dynamic model of a high-rise firefighting drone". See ARCHITECTURE.md for the map.
+
+pub mod control;
+pub mod dynamics;
+pub mod frames;
+pub mod params;
+pub mod sim;
+pub mod vehicle;

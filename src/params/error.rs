@@ -1,0 +1,35 @@
+//! Parameter file errors. Each names the file, the key and the offending value.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ParamError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{file}: not valid TOML: {message}")]
+    Syntax { file: PathBuf, message: String },
+    #[error("{file}: unknown key `{key}` = {value}")]
+    UnknownKey {
+        file: PathBuf,
+        key: String,
+        value: String,
+    },
+    #[error("{file}: missing key `{key}` (value: none)")]
+    MissingKey { file: PathBuf, key: String },
+    #[error("{file}: key `{key}` = {value}: not a number")]
+    NotANumber {
+        file: PathBuf,
+        key: String,
+        value: String,
+    },
+    #[error("{file}: key `{key}` = {value}: {reason}")]
+    Invalid {
+        file: PathBuf,
+        key: String,
+        value: String,
+        reason: String,
+    },
+}

@@ -1,0 +1,12 @@
+//! Parameters: the registry of every tunable value, loading and validating the TOML files in
+//! `params/`, and the typed configuration built from them. No I/O beyond reading the files.
+
+mod error;
+mod registry;
+mod set;
+mod vehicle;
+
+pub use error::ParamError;
+pub use registry::{PARAMS, ParamDef, index_of};
+pub use set::{ParamSet, format_number};
+pub use vehicle::{LandingConfig, SimConfig, VehicleConfig};

@@ -1,0 +1,146 @@
+//! A full set of parameter values, read from a base file and optional overlays.
+
+use std::path::{Path, PathBuf};
+
+use super::error::ParamError;
+use super::registry::{PARAMS, ParamDef, index_of};
+
+/// One value per registry entry, with the file it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamSet {
+    values: Vec<f64>,
+    origin: Vec<usize>,
+    files: Vec<PathBuf>,
+}
+
+impl ParamSet {
+    /// Reads `files` in order: the first must set every parameter; each later one (an overlay)
+    /// may set any of them. Unknown keys, non-numbers and out-of-range values are refused.
+    pub fn load<P: AsRef<Path>>(files: &[P]) -> Result<Self, ParamError> {
+        let mut values: Vec<Option<(f64, usize)>> = vec![None; PARAMS.len()];
+        let mut paths = Vec::new();
+        for (n, file) in files.iter().enumerate() {
+            let path = file.as_ref().to_path_buf();
+            let text = std::fs::read_to_string(&path).map_err(|source| ParamError::Io {
+                file: path.clone(),
+                source,
+            })?;
+            for (key, value) in parse_flat(&path, &text)? {
+                values_set(&mut values, &path, n, &key, &value)?;
+            }
+            paths.push(path);
+        }
+        let base = paths.first().cloned().unwrap_or_default();
+        let mut out = Self {
+            values: Vec::new(),
+            origin: Vec::new(),
+            files: paths,
+        };
+        for (def, v) in PARAMS.iter().zip(values) {
+            let (value, origin) = v.ok_or_else(|| ParamError::MissingKey {
+                file: base.clone(),
+                key: def.key.to_string(),
+            })?;
+            out.values.push(value);
+            out.origin.push(origin);
+        }
+        Ok(out)
+    }
+
+    /// The value of `key`.
+    ///
+    /// # Panics
+    /// If `key` is not in the registry: a programming error, covered by tests.
+    pub fn get(&self, key: &str) -> f64 {
+        self.values[index_of(key).unwrap_or_else(|| panic!("no parameter `{key}`"))]
+    }
+
+    /// The file that set `key`.
+    pub fn origin(&self, key: &str) -> &Path {
+        let i = index_of(key).unwrap_or_else(|| panic!("no parameter `{key}`"));
+        &self.files[self.origin[i]]
+    }
+
+    /// Every (definition, value), in registry order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static ParamDef, f64)> + '_ {
+        PARAMS.iter().zip(self.values.iter().copied())
+    }
+
+    /// An error about `key`'s current value, naming the file that set it.
+    pub fn invalid(&self, key: &str, reason: impl Into<String>) -> ParamError {
+        ParamError::Invalid {
+            file: self.origin(key).to_path_buf(),
+            key: key.to_string(),
+            value: format_number(self.get(key)),
+            reason: reason.into(),
+        }
+    }
+}
+
+fn values_set(
+    values: &mut [Option<(f64, usize)>],
+    path: &Path,
+    file_index: usize,
+    key: &str,
+    value: &toml::Value,
+) -> Result<(), ParamError> {
+    let Some(i) = index_of(key) else {
+        return Err(ParamError::UnknownKey {
+            file: path.to_path_buf(),
+            key: key.to_string(),
+            value: value.to_string(),
+        });
+    };
+    let number = match value {
+        toml::Value::Integer(n) => *n as f64,
+        toml::Value::Float(x) => *x,
+        other => {
+            return Err(ParamError::NotANumber {
+                file: path.to_path_buf(),
+                key: key.to_string(),
+                value: other.to_string(),
+            });
+        }
+    };
+    PARAMS[i]
+        .check(number)
+        .map_err(|reason| ParamError::Invalid {
+            file: path.to_path_buf(),
+            key: key.to_string(),
+            value: format_number(number),
+            reason,
+        })?;
+    values[i] = Some((number, file_index));
+    Ok(())
+}
+
+/// The file's tables flattened to `section.name` keys, in file order.
+fn parse_flat(path: &Path, text: &str) -> Result<Vec<(String, toml::Value)>, ParamError> {
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| ParamError::Syntax {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+    let mut out = Vec::new();
+    for (section, body) in table {
+        match body {
+            toml::Value::Table(entries) => {
+                for (name, value) in entries {
+                    out.push((format!("{section}.{name}"), value));
+                }
+            }
+            other => out.push((section, other)),
+        }
+    }
+    Ok(out)
+}
+
+/// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).
+pub fn format_number(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else {
+        format!("{x}")
+    }
+}

@@ -1,0 +1,161 @@
+//! Typed configuration built from a validated [`ParamSet`], with the checks that involve more
+//! than one parameter.
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::error::ParamError;
+use super::set::ParamSet;
+use crate::control::{ControllerConfig, Gains, Limits};
+use crate::dynamics::{Airframe, Environment};
+
+/// Simulation settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Physics step, µs (a whole number so that simulated time never drifts).
+    pub step_us: u64,
+}
+
+/// How the vehicle lands (ArduCopter's LAND_SPEED / LAND_ALT_LOW meaning).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LandingConfig {
+    /// Final descent rate, m/s.
+    pub speed: f64,
+    /// Height above which the vehicle descends at the descent limit instead, m.
+    pub alt_low: f64,
+}
+
+/// Everything one vehicle is configured with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleConfig {
+    pub airframe: Airframe,
+    pub environment: Environment,
+    pub sim: SimConfig,
+    pub control: ControllerConfig,
+    pub landing: LandingConfig,
+}
+
+impl VehicleConfig {
+    pub fn from_params(p: &ParamSet) -> Result<Self, ParamError> {
+        let airframe = Airframe {
+            mass: p.get("airframe.mass_kg"),
+            inertia: Matrix3::from_diagonal(&Vector3::new(
+                p.get("airframe.ixx_kgm2"),
+                p.get("airframe.iyy_kgm2"),
+                p.get("airframe.izz_kgm2"),
+            )),
+            thrust_coefficient: p.get("airframe.ct_ns2"),
+            torque_coefficient: p.get("airframe.cq_nms2"),
+            rotor_inertia: p.get("airframe.rotor_inertia_kgm2"),
+            omega_max: p.get("airframe.omega_max_radps"),
+            motor_time_constant: p.get("airframe.motor_time_constant_s"),
+            drag_coefficient: p.get("airframe.drag_coefficient_ns2pm2"),
+            motors: Airframe::x_frame_motors(0.5e-3 * p.get("airframe.motor_to_motor_mm")),
+        };
+        let environment = Environment {
+            gravity: p.get("environment.gravity_mps2"),
+            wind_ned: Vector3::new(
+                p.get("environment.wind_north_mps"),
+                p.get("environment.wind_east_mps"),
+                p.get("environment.wind_down_mps"),
+            ),
+        };
+
+        let rate = p.get("sim.physics_rate_hz");
+        if rate.fract() != 0.0 || 1_000_000 % (rate as u64) != 0 {
+            return Err(p.invalid(
+                "sim.physics_rate_hz",
+                "must be a whole number of hertz that divides 1 000 000 (1000, 2000, 4000, …)",
+            ));
+        }
+        let sim = SimConfig {
+            step_us: 1_000_000 / rate as u64,
+        };
+        let dt = sim.step_us as f64 * 1e-6;
+        if airframe.motor_time_constant < 2.0 * dt {
+            return Err(p.invalid(
+                "airframe.motor_time_constant_s",
+                format!("must be at least two physics steps ({} s)", 2.0 * dt),
+            ));
+        }
+
+        let weight = airframe.mass * environment.gravity;
+        let thrust_at = |w: f64| 4.0 * airframe.thrust_coefficient * w * w;
+        let omega_hover = airframe.hover_omega(environment.gravity);
+        if thrust_at(airframe.omega_max) < 1.2 * weight {
+            return Err(p.invalid(
+                "airframe.omega_max_radps",
+                format!(
+                    "rotors must lift at least 1.2× the weight; hover needs {omega_hover:.1} rad/s, \
+                     so at least {:.1} rad/s",
+                    omega_hover * 1.2f64.sqrt()
+                ),
+            ));
+        }
+        let omega_min = p.get("limits.omega_min_radps");
+        if thrust_at(omega_min) > 0.5 * weight {
+            return Err(p.invalid(
+                "limits.omega_min_radps",
+                format!(
+                    "must leave room to descend: at most {:.1} rad/s",
+                    omega_hover * 0.5f64.sqrt()
+                ),
+            ));
+        }
+        let omega_spin = p.get("limits.omega_spin_armed_radps");
+        if omega_spin > omega_min {
+            return Err(p.invalid(
+                "limits.omega_spin_armed_radps",
+                format!("must not exceed limits.omega_min_radps ({omega_min})"),
+            ));
+        }
+
+        let gains = Gains {
+            position_xy_p: p.get("control.pos_xy_p"),
+            position_z_p: p.get("control.pos_z_p"),
+            velocity_xy_p: p.get("control.vel_xy_p"),
+            velocity_xy_i: p.get("control.vel_xy_i"),
+            velocity_z_p: p.get("control.vel_z_p"),
+            velocity_z_i: p.get("control.vel_z_i"),
+            attitude_roll_pitch_p: p.get("control.att_rp_p"),
+            attitude_yaw_p: p.get("control.att_yaw_p"),
+            rate_roll_pitch_p: p.get("control.rate_rp_p"),
+            rate_roll_pitch_i: p.get("control.rate_rp_i"),
+            rate_yaw_p: p.get("control.rate_yaw_p"),
+            rate_yaw_i: p.get("control.rate_yaw_i"),
+        };
+        let limits = Limits {
+            speed_xy: p.get("limits.speed_xy_mps"),
+            speed_up: p.get("limits.speed_up_mps"),
+            speed_down: p.get("limits.speed_down_mps"),
+            accel_xy: p.get("limits.accel_xy_mps2"),
+            accel_z: p.get("limits.accel_z_mps2"),
+            tilt_max: p.get("limits.tilt_max_deg").to_radians(),
+            yaw_rate_max: p.get("limits.yaw_rate_max_degps").to_radians(),
+            yaw_accel_share: p.get("limits.yaw_accel_share"),
+            omega_min,
+            omega_spin_armed: omega_spin,
+        };
+        let control = ControllerConfig {
+            gains,
+            limits,
+            airframe,
+            gravity: environment.gravity,
+        };
+        let landing = LandingConfig {
+            speed: p.get("landing.speed_mps"),
+            alt_low: p.get("landing.alt_low_m"),
+        };
+        Ok(Self {
+            airframe,
+            environment,
+            sim,
+            control,
+            landing,
+        })
+    }
+
+    /// Reads and validates `files` (base first, then overlays).
+    pub fn load<P: AsRef<std::path::Path>>(files: &[P]) -> Result<Self, ParamError> {
+        Self::from_params(&ParamSet::load(files)?)
+    }
+}

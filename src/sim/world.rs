@@ -1,0 +1,128 @@
+//! One simulated vehicle: plant, controller and land detector advanced together on the
+//! simulated clock. Perfect state estimation (the estimate is the plant's state).
+
+use nalgebra::Vector4;
+
+use super::clock::SimTime;
+use crate::control::{ControlOutput, Estimate, FlightController, Setpoint, YawTarget};
+use crate::dynamics::{BodyState, ExternalWrench, Plant};
+use crate::params::VehicleConfig;
+use crate::vehicle::LandDetector;
+
+#[derive(Clone, Debug)]
+pub struct World {
+    config: VehicleConfig,
+    plant: Plant,
+    controller: FlightController,
+    land_detector: LandDetector,
+    time: SimTime,
+    armed: bool,
+    setpoint: Setpoint,
+    output: Option<ControlOutput>,
+}
+
+impl World {
+    /// A disarmed vehicle in `initial` state (usually at rest on the ground).
+    pub fn new(config: VehicleConfig, initial: BodyState) -> Self {
+        let setpoint = Setpoint::Position {
+            position: initial.position,
+            velocity: nalgebra::Vector3::zeros(),
+            yaw: YawTarget::Heading(initial.attitude.euler_angles().2),
+        };
+        Self {
+            plant: Plant::new(config.airframe, config.environment, initial),
+            controller: FlightController::new(config.control),
+            land_detector: LandDetector::landed(),
+            time: SimTime::ZERO,
+            armed: false,
+            setpoint,
+            output: None,
+            config,
+        }
+    }
+
+    pub fn config(&self) -> &VehicleConfig {
+        &self.config
+    }
+    pub fn time(&self) -> SimTime {
+        self.time
+    }
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+    pub fn plant_mut(&mut self) -> &mut Plant {
+        &mut self.plant
+    }
+    pub fn controller(&self) -> &FlightController {
+        &self.controller
+    }
+    pub fn is_armed(&self) -> bool {
+        self.armed
+    }
+    pub fn is_landed(&self) -> bool {
+        self.land_detector.is_landed()
+    }
+    pub fn setpoint(&self) -> &Setpoint {
+        &self.setpoint
+    }
+    /// The controller's most recent output (None while disarmed).
+    pub fn control_output(&self) -> Option<&ControlOutput> {
+        self.output.as_ref()
+    }
+
+    pub fn arm(&mut self) {
+        if !self.armed {
+            self.controller.reset();
+            self.armed = true;
+        }
+    }
+
+    pub fn disarm(&mut self) {
+        self.armed = false;
+        self.output = None;
+    }
+
+    pub fn set_setpoint(&mut self, setpoint: Setpoint) {
+        self.setpoint = setpoint;
+    }
+
+    /// The controller's view of the vehicle.
+    pub fn estimate(&self) -> Estimate {
+        let s = self.plant.state();
+        Estimate {
+            position: s.position,
+            velocity: s.velocity,
+            attitude: s.attitude,
+            rate: s.rate,
+        }
+    }
+
+    /// One physics step: controller (if armed) at the start of the step, then RK4 over it.
+    pub fn step(&mut self) {
+        let dt_us = self.config.sim.step_us;
+        let dt = dt_us as f64 * 1e-6;
+        let estimate = self.estimate();
+        let command = if self.armed {
+            let out = self
+                .controller
+                .update(&estimate, &self.setpoint, self.is_landed(), dt);
+            let weight = self.controller.config().airframe.mass * self.config.environment.gravity;
+            self.land_detector
+                .update(self.time, &estimate, out.thrust_demand, weight);
+            self.output = Some(out);
+            out.rotor_speed
+        } else {
+            Vector4::zeros()
+        };
+        self.plant.step(dt, &command, &ExternalWrench::default());
+        self.time = self.time.after_micros(dt_us);
+    }
+
+    /// Steps until `duration_us` of simulated time has passed.
+    pub fn run_for(&mut self, duration_us: u64) {
+        let end = self.time.after_micros(duration_us);
+        while self.time < end {
+            self.step();
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Shared set-up for the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use firedrone_sitl::params::VehicleConfig;
+
+pub fn repo_path(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// The published vehicle (Table 1 plus the documented assumptions).
+pub fn published() -> VehicleConfig {
+    VehicleConfig::load(&[repo_path("params/firedrone.toml")]).expect("params/firedrone.toml loads")
+}
+
+/// The same vehicle with a physically typical c_q (not from the paper).
+pub fn typical_cq() -> VehicleConfig {
+    VehicleConfig::load(&[
+        repo_path("params/firedrone.toml"),
+        repo_path("params/firedrone-typical-cq.toml"),
+    ])
+    .expect("typical-cq overlay loads")
+}
+
+/// A small deterministic pseudo-random sequence (xorshift), so tests need no seed crate.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+}
