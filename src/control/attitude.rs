@@ -35,36 +35,37 @@ pub struct HeadingShaping {
     pub rate_max: f64,
 }
 
-/// Body-rate target (FRD, rad/s) that brings `attitude` (whose heading is `heading_now`) to
-/// `target` (whose heading is `heading_target`). `yaw_rate_feed_forward` is a heading rate
-/// (rad/s, clockwise) added to the heading loop.
-pub fn rate_target(
+/// Body-rate target (FRD, rad/s) that tilts `attitude` so that its z axis lines up with
+/// `target`'s; the heading is left to [`heading_rate`].
+pub fn tilt_rate_target(
     attitude: &UnitQuaternion<f64>,
-    heading_now: f64,
     target: &UnitQuaternion<f64>,
-    heading_target: f64,
-    yaw_rate_feed_forward: f64,
     tilt_p: f64,
-    heading: &HeadingShaping,
 ) -> Vector3<f64> {
-    // Tilt error in the body frame: the shortest rotation from the body's z axis to the
-    // target's, both seen from the body. q = (1 + a·b, a × b) normalised is its half-angle form.
+    // The shortest rotation from the body's z axis to the target's, both seen from the body.
+    // q = (1 + a·b, a × b) normalised is its half-angle form (no trigonometry needed).
     let z_target = attitude.inverse() * (target * Vector3::z());
     let (a, b) = (Vector3::z(), z_target);
     let w = 1.0 + a.dot(&b);
-    let tilt_rate = if w > 1e-9 {
+    if w > 1e-9 {
         let v = a.cross(&b);
         let n = (w * w + v.norm_squared()).sqrt();
         v * (2.0 * tilt_p / n)
     } else {
         // Upside down relative to the target: roll about the body's x axis.
         Vector3::new(2.0 * tilt_p, 0.0, 0.0)
-    };
+    }
+}
 
-    let heading_error = wrap_pi(heading_target - heading_now);
-    let (yaw_p, yaw_accel, yaw_rate_max) = (heading.p, heading.accel, heading.rate_max);
-    let heading_rate = (sqrt_controller(heading_error, yaw_p, yaw_accel) + yaw_rate_feed_forward)
-        .clamp(-yaw_rate_max, yaw_rate_max);
-    // A heading rate is a rotation about the world's down axis; express it in the body.
-    tilt_rate + attitude.inverse() * Vector3::new(0.0, 0.0, heading_rate)
+/// Heading rate (rad/s, clockwise, about the world's down axis) that turns `heading_now` to
+/// `heading_target` without asking for more than `shaping.accel`; `feed_forward` is added.
+pub fn heading_rate(
+    heading_now: f64,
+    heading_target: f64,
+    feed_forward: f64,
+    shaping: &HeadingShaping,
+) -> f64 {
+    let error = wrap_pi(heading_target - heading_now);
+    (sqrt_controller(error, shaping.p, shaping.accel) + feed_forward)
+        .clamp(-shaping.rate_max, shaping.rate_max)
 }

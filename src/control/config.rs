@@ -45,4 +45,6 @@ pub struct ControllerConfig {
     /// What the autopilot believes the airframe to be (its parameters, not the plant's truth).
     pub airframe: Airframe,
     pub gravity: f64,
+    /// Time between runs of the outer loops (position, velocity, thrust vector, heading), s.
+    pub outer_period: f64,
 }

@@ -4,7 +4,7 @@
 use nalgebra::{UnitQuaternion, Vector2, Vector3, Vector4};
 
 use super::allocation::{Allocation, Allocator};
-use super::attitude::{HeadingShaping, attitude_from_body_down, rate_target};
+use super::attitude::{HeadingShaping, attitude_from_body_down, heading_rate, tilt_rate_target};
 use super::config::ControllerConfig;
 use super::estimate::Estimate;
 use super::position::{
@@ -19,6 +19,19 @@ use crate::dynamics::Airframe;
 const HEADING_LEAD_MAX: f64 = 0.5;
 /// Least upward specific force the position loops may ask for, as a share of g (never free-fall).
 const MIN_LIFT_SHARE: f64 = 0.1;
+
+/// What the outer loops hand the inner ones, held between outer updates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OuterOutput {
+    attitude_target: UnitQuaternion<f64>,
+    heading_target: f64,
+    /// World down-axis rate, rad/s.
+    heading_rate: f64,
+    /// N.
+    thrust: f64,
+    velocity_target: Option<Vector3<f64>>,
+    acceleration_target: Option<Vector3<f64>>,
+}
 
 /// One update's result: the rotor commands and the targets each loop worked to.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +64,9 @@ pub struct FlightController {
     tan_tilt_max: f64,
     clamp: OutputClamp,
     last_allocation: Option<Allocation>,
+    /// The outer loops' latest result and the time since they ran, s.
+    outer: Option<OuterOutput>,
+    outer_elapsed: f64,
 }
 
 impl FlightController {
@@ -66,6 +82,8 @@ impl FlightController {
             tan_tilt_max: 0.0,
             clamp: OutputClamp::default(),
             last_allocation: None,
+            outer: None,
+            outer_elapsed: 0.0,
         };
         c.derive_limits();
         c
@@ -95,6 +113,8 @@ impl FlightController {
         self.heading_hold = None;
         self.clamp = OutputClamp::default();
         self.last_allocation = None;
+        self.outer = None;
+        self.outer_elapsed = 0.0;
     }
 
     fn derive_limits(&mut self) {
@@ -110,8 +130,10 @@ impl FlightController {
         4.0 * af.thrust_coefficient * af.omega_max * af.omega_max
     }
 
-    /// Runs every loop once. `landed` (from the land detector) stops all integration, and while
-    /// the loops ask for no more than the weight the rotors idle at the armed spin.
+    /// Runs the loops once: the inner ones (attitude, rate, allocation) every call, the outer
+    /// ones (position, velocity, thrust vector, heading) at `outer_rate_hz`, as autopilots do.
+    /// `landed` (from the land detector) stops all integration, and while the loops ask for no
+    /// more than the weight the rotors idle at the armed spin.
     pub fn update(
         &mut self,
         estimate: &Estimate,
@@ -119,6 +141,27 @@ impl FlightController {
         landed: bool,
         dt: f64,
     ) -> ControlOutput {
+        self.outer_elapsed += dt;
+        let outer = match self.outer {
+            Some(o) if !landed && self.outer_elapsed < self.config.outer_period - 1e-9 => o,
+            _ => {
+                let o = self.outer(estimate, setpoint, landed, self.outer_elapsed);
+                self.outer_elapsed = 0.0;
+                self.outer = Some(o);
+                o
+            }
+        };
+        self.inner(estimate, &outer, landed, dt)
+    }
+
+    /// Position → velocity → acceleration → thrust vector and attitude target; heading rate.
+    fn outer(
+        &mut self,
+        estimate: &Estimate,
+        setpoint: &Setpoint,
+        landed: bool,
+        dt: f64,
+    ) -> OuterOutput {
         let (gains, limits) = (self.config.gains, self.config.limits);
         let (gains, limits) = (&gains, &limits);
         let mass = self.config.airframe.mass;
@@ -229,19 +272,44 @@ impl FlightController {
         clamp.vertical_down = thrust <= 0.0;
         self.clamp = clamp;
 
-        let rate_target = rate_target(
-            &estimate.attitude,
+        let heading_rate = heading_rate(
             heading_now,
-            &attitude_target,
             heading_target,
             yaw_ff,
-            gains.attitude_roll_pitch_p,
             &HeadingShaping {
                 p: gains.attitude_yaw_p,
                 accel: self.yaw_accel,
                 rate_max: limits.yaw_rate_max,
             },
         );
+        OuterOutput {
+            attitude_target,
+            heading_target,
+            heading_rate,
+            thrust,
+            velocity_target: velocity_target.and(self.velocity_loop.shaped_target()),
+            acceleration_target: accel,
+        }
+    }
+
+    /// Attitude → body rates → torques → allocation, every call.
+    fn inner(
+        &mut self,
+        estimate: &Estimate,
+        outer: &OuterOutput,
+        landed: bool,
+        dt: f64,
+    ) -> ControlOutput {
+        let (gains, limits) = (&self.config.gains, &self.config.limits);
+        let thrust = outer.thrust;
+        let thrust_max = self.thrust_max();
+        // A heading rate turns about the world's down axis; express it in the body.
+        let rate_target = tilt_rate_target(
+            &estimate.attitude,
+            &outer.attitude_target,
+            gains.attitude_roll_pitch_p,
+        ) + estimate.attitude.inverse()
+            * Vector3::new(0.0, 0.0, outer.heading_rate);
 
         let saturated = self.last_allocation.map_or((false, false), |a| {
             (a.roll_pitch_saturated(), a.yaw_saturated())
@@ -272,7 +340,7 @@ impl FlightController {
             dt,
         );
 
-        let weight = mass * g;
+        let weight = self.config.airframe.mass * self.config.gravity;
         let allocation = if landed && thrust <= weight {
             // On the ground and not asking to climb: ground idle, no torques.
             self.rate_loop.reset();
@@ -291,11 +359,11 @@ impl FlightController {
         ControlOutput {
             rotor_speed: allocation.rotor_speed,
             thrust_demand: thrust,
-            attitude_target,
+            attitude_target: outer.attitude_target,
             rate_target,
-            velocity_target: velocity_target.and(self.velocity_loop.shaped_target()),
-            acceleration_target: accel,
-            heading_target,
+            velocity_target: outer.velocity_target,
+            acceleration_target: outer.acceleration_target,
+            heading_target: outer.heading_target,
             allocation,
         }
     }

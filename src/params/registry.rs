@@ -176,6 +176,14 @@ pub const PARAMS: &[ParamDef] = &[
         "RK4 steps per simulated second; must divide 1 000 000",
     ),
     def(
+        "control.outer_rate_hz",
+        "Hz",
+        1.0,
+        ZERO_OK,
+        100_000.0,
+        "rate of the position, velocity and heading loops (the attitude and rate loops run every physics step)",
+    ),
+    def(
         "control.pos_xy_p",
         "1/s",
         0.0,

@@ -135,11 +135,19 @@ impl VehicleConfig {
             omega_min,
             omega_spin_armed: omega_spin,
         };
+        let outer_rate = p.get("control.outer_rate_hz");
+        if outer_rate > rate {
+            return Err(p.invalid(
+                "control.outer_rate_hz",
+                format!("must not exceed sim.physics_rate_hz ({rate})"),
+            ));
+        }
         let control = ControllerConfig {
             gains,
             limits,
             airframe,
             gravity: environment.gravity,
+            outer_period: 1.0 / outer_rate,
         };
         let landing = LandingConfig {
             speed: p.get("landing.speed_mps"),
