@@ -388,3 +388,48 @@ fn lifts_off_when_thrust_exceeds_weight_and_lands_without_bouncing() {
         "touchdown {v} m/s, free fall from {height} m gives {free_fall}"
     );
 }
+
+#[test]
+fn quadratic_drag_gives_terminal_speed_and_acts_relative_to_the_wind() {
+    let mut c = published();
+    let k = 0.5;
+    c.airframe.drag_coefficient = k;
+    // Free fall with drag: terminal speed sqrt(m g / k).
+    let mut plant = Plant::new(
+        c.airframe,
+        c.environment,
+        flying(
+            Vector3::new(0.0, 0.0, -1.0e5),
+            Vector3::zeros(),
+            Vector4::zeros(),
+        ),
+    );
+    for _ in 0..30_000 {
+        plant.step(1e-3, &Vector4::zeros(), &ExternalWrench::default());
+    }
+    let terminal = (7.34 * G / k).sqrt();
+    assert!(
+        (plant.state().velocity.z - terminal).abs() < 1e-3 * terminal,
+        "{} vs {terminal}",
+        plant.state().velocity.z
+    );
+    // Hovering thrust in a 5 m/s east wind: pushed east at k·25/m, nothing else.
+    let mut env = c.environment;
+    env.wind_ned = Vector3::new(0.0, 5.0, 0.0);
+    let w_h = c.airframe.hover_omega(G);
+    let rotors = Vector4::repeat(w_h);
+    let plant = Plant::new(
+        c.airframe,
+        env,
+        flying(Vector3::new(0.0, 0.0, -10.0), Vector3::zeros(), rotors),
+    );
+    let a = plant
+        .accelerations(&rotors, &ExternalWrench::default())
+        .linear_ned;
+    assert!(
+        (a - Vector3::new(0.0, k * 25.0 / 7.34, 0.0)).norm() < 1e-9,
+        "{a}"
+    );
+    // Default parameters: drag off, the paper's equations hold exactly (tested above).
+    assert_eq!(published().airframe.drag_coefficient, 0.0);
+}
