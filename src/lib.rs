@@ -4,6 +4,8 @@
 pub mod control;
 pub mod dynamics;
 pub mod frames;
+pub mod link;
+pub mod mavlink;
 pub mod params;
 pub mod sim;
 pub mod vehicle;

@@ -4,23 +4,74 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use std::net::SocketAddr;
+
+use firedrone_sitl::link::{self, Endpoint, RunOptions, Speedup};
 use firedrone_sitl::params::{ParamSet, VehicleConfig};
 use firedrone_sitl::sim::FlightLog;
+use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::sim::scenario::{Scenario, run};
+use firedrone_sitl::vehicle::GeoPoint;
 
 #[derive(Parser)]
 #[command(
     name = "firedrone-sitl",
     version,
-    about = "Simulated autopilot for the firefighting quadrotor"
+    about = "Simulated autopilot for the firefighting quadrotor",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// Run the vehicle: a MAVLink 2 endpoint that QGroundControl, MAVProxy, pymavlink and MAVSDK
+/// connect to (the default when no subcommand is given).
+#[derive(clap::Args, Clone)]
+struct RunArgs {
+    /// Send to this UDP address first and answer whoever replies (repeatable; `none` for none).
+    /// Default: udp:127.0.0.1:14550 (+10·instance), where QGroundControl listens.
+    #[arg(long = "out", value_name = "udp:HOST:PORT")]
+    outs: Vec<String>,
+    /// Serve every client on this address (repeatable). Default: tcp:127.0.0.1:5760 (+10·instance).
+    #[arg(long = "listen", value_name = "udp:HOST:PORT|tcp:HOST:PORT")]
+    listens: Vec<Endpoint>,
+    /// Simulated seconds per wall second, or `max`.
+    #[arg(long, default_value = "1")]
+    speedup: Speedup,
+    /// Home: latitude, longitude (degrees), altitude AMSL (m), heading (degrees).
+    #[arg(
+        long,
+        default_value = "-35.363261,149.165230,584,353",
+        allow_hyphen_values = true
+    )]
+    home: String,
+    /// Instance number: system id N+1, every default port + 10·N.
+    #[arg(long, default_value_t = 0)]
+    instance: u16,
+    /// Base parameter file.
+    #[arg(long = "base-params", default_value = "params/firedrone.toml")]
+    base_params: PathBuf,
+    /// Parameter overlays applied after the base (repeatable).
+    #[arg(long = "params")]
+    params: Vec<PathBuf>,
+    /// Where parameters changed over MAVLink persist. Default: sitl-state/instance-N.
+    #[arg(long = "state-dir")]
+    state_dir: Option<PathBuf>,
+    /// Forget the persisted parameters before starting.
+    #[arg(long)]
+    wipe: bool,
+    /// Allow listening on addresses other than loopback (reachable from other hosts).
+    #[arg(long = "allow-remote")]
+    allow_remote: bool,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run the MAVLink vehicle (same as no subcommand).
+    Run(RunArgs),
     /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv.
     Scenario {
         /// Scenario file (TOML), e.g. params/scenarios/paper.toml.
@@ -44,10 +95,108 @@ fn main() -> ExitCode {
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
         .init();
-    match Cli::parse().command {
-        Command::Scenario { file, out, params } => scenario(&file, &out, &params),
-        Command::CheckParams { files } => check_params(&files),
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Scenario { file, out, params }) => scenario(&file, &out, &params),
+        Some(Command::CheckParams { files }) => check_params(&files),
+        Some(Command::Run(args)) => run_vehicle(args),
+        None => run_vehicle(cli.run),
     }
+}
+
+fn run_vehicle(args: RunArgs) -> ExitCode {
+    match run_vehicle_inner(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let port_offset = 10 * args.instance;
+    let home: Vec<f64> = args
+        .home
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("--home {}: {e}", args.home))?;
+    let [lat, lon, alt, heading] = home[..] else {
+        return Err(format!("--home {}: expected LAT,LON,ALT,HEADING", args.home).into());
+    };
+    let origin = GeoPoint {
+        lat_deg: lat,
+        lon_deg: lon,
+        alt_m: alt,
+    };
+    if !origin.is_valid() || !heading.is_finite() {
+        return Err(format!("--home {}: not a valid location and heading", args.home).into());
+    }
+    let outs: Vec<SocketAddr> = if args.outs.is_empty() {
+        vec![SocketAddr::from(([127, 0, 0, 1], 14550 + port_offset))]
+    } else {
+        let mut v = Vec::new();
+        for o in &args.outs {
+            if o == "none" {
+                continue;
+            }
+            match o.parse::<Endpoint>()? {
+                Endpoint::Udp(a) => v.push(a),
+                Endpoint::Tcp(_) => return Err(format!("--out {o}: only udp: targets").into()),
+            }
+        }
+        v
+    };
+    let listens = if args.listens.is_empty() {
+        vec![Endpoint::Tcp(SocketAddr::from((
+            [127, 0, 0, 1],
+            5760 + port_offset,
+        )))]
+    } else {
+        args.listens.clone()
+    };
+    for l in &listens {
+        let (Endpoint::Udp(a) | Endpoint::Tcp(a)) = l;
+        if !a.ip().is_loopback() && !args.allow_remote {
+            return Err(format!("refusing to listen on {a}: other hosts could reach the vehicle; pass --allow-remote").into());
+        }
+    }
+    let state_dir = args
+        .state_dir
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("sitl-state/instance-{}", args.instance)));
+    let state_file = state_dir.join("params.toml");
+    if args.wipe && state_file.exists() {
+        std::fs::remove_file(&state_file)
+            .map_err(|e| format!("{}: cannot wipe: {e}", state_file.display()))?;
+    }
+    let mut files = vec![args.base_params.clone()];
+    files.extend(args.params.iter().cloned());
+    let mut vehicle = SimVehicle::new(files, Some(state_file), origin, heading.to_radians())?;
+    if args.instance > 0 {
+        let sysid = firedrone_sitl::params::index_of("vehicle.sysid").expect("registry has sysid");
+        vehicle.set_param(sysid, f64::from(args.instance) + 1.0)?;
+    }
+    let unix_epoch_us = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros() as u64);
+    let options = RunOptions {
+        outs,
+        listens,
+        speedup: args.speedup,
+        unix_epoch_us,
+    };
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    runtime.block_on(async {
+        tokio::select! {
+            r = link::run(vehicle, options) => r,
+            _ = tokio::signal::ctrl_c() => Ok(()),
+        }
+    })?;
+    Ok(())
 }
 
 fn scenario(file: &Path, out: &Path, extra: &[PathBuf]) -> ExitCode {

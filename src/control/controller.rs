@@ -106,6 +106,13 @@ impl FlightController {
         self.derive_limits();
     }
 
+    /// New tuning, limits or airframe (a parameter change); loop state is kept.
+    pub fn set_config(&mut self, config: ControllerConfig) {
+        self.config = config;
+        self.allocator = Allocator::new(&config.airframe, config.limits.omega_min);
+        self.derive_limits();
+    }
+
     /// Forgets all loop state (integrators, shaped targets).
     pub fn reset(&mut self) {
         self.velocity_loop.reset();

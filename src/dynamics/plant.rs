@@ -61,6 +61,14 @@ impl Plant {
         &self.environment
     }
 
+    /// Replaces the airframe and environment (a parameter change), keeping the state.
+    pub fn set_model(&mut self, airframe: Airframe, environment: Environment) {
+        let state = self.state;
+        let touchdown = self.last_touchdown_speed;
+        *self = Self::new(airframe, environment, state);
+        self.last_touchdown_speed = touchdown;
+    }
+
     pub fn set_wind(&mut self, wind_ned: Vector3<f64>) {
         self.environment.wind_ned = wind_ned;
     }

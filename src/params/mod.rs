@@ -7,6 +7,6 @@ mod set;
 mod vehicle;
 
 pub use error::ParamError;
-pub use registry::{PARAMS, ParamDef, index_of};
+pub use registry::{PARAMS, ParamDef, index_of, index_of_mav_name};
 pub use set::{ParamSet, format_number};
-pub use vehicle::{LandingConfig, SimConfig, VehicleConfig};
+pub use vehicle::{AutopilotConfig, BatteryConfig, LandingConfig, SimConfig, VehicleConfig};

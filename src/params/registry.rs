@@ -6,6 +6,10 @@
 pub struct ParamDef {
     /// `section.name` as written in the TOML files.
     pub key: &'static str,
+    /// Name on MAVLink (at most 16 characters; ArduPilot's name where the meaning is the same).
+    pub mav_name: &'static str,
+    /// MAVLink value = file value × this (100 where ArduPilot speaks cm, cm/s or centidegrees).
+    pub mav_scale: f64,
     pub unit: &'static str,
     pub min: f64,
     /// When true, `min` itself is not allowed (strictly positive quantities).
@@ -14,8 +18,11 @@ pub struct ParamDef {
     pub doc: &'static str,
 }
 
+#[allow(clippy::too_many_arguments)]
 const fn def(
     key: &'static str,
+    mav_name: &'static str,
+    mav_scale: f64,
     unit: &'static str,
     min: f64,
     min_exclusive: bool,
@@ -24,6 +31,8 @@ const fn def(
 ) -> ParamDef {
     ParamDef {
         key,
+        mav_name,
+        mav_scale,
         unit,
         min,
         min_exclusive,
@@ -40,6 +49,8 @@ pub const PARAMS: &[ParamDef] = &[
     // Table 1 of the paper.
     def(
         "airframe.mass_kg",
+        "FD_MASS",
+        1.0,
         "kg",
         0.0,
         POSITIVE,
@@ -48,6 +59,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.motor_to_motor_mm",
+        "FD_FRAME_MM",
+        1.0,
         "mm",
         0.0,
         POSITIVE,
@@ -56,6 +69,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.ixx_kgm2",
+        "FD_IXX",
+        1.0,
         "kg·m²",
         0.0,
         POSITIVE,
@@ -64,6 +79,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.iyy_kgm2",
+        "FD_IYY",
+        1.0,
         "kg·m²",
         0.0,
         POSITIVE,
@@ -72,6 +89,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.izz_kgm2",
+        "FD_IZZ",
+        1.0,
         "kg·m²",
         0.0,
         POSITIVE,
@@ -80,6 +99,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.kv_rpm_per_volt",
+        "FD_MOT_KV",
+        1.0,
         "rpm/V",
         0.0,
         ZERO_OK,
@@ -88,6 +109,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.ct_ns2",
+        "FD_CT",
+        1.0,
         "N·s²",
         0.0,
         POSITIVE,
@@ -96,6 +119,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.cq_nms2",
+        "FD_CQ",
+        1.0,
         "N·m·s²",
         0.0,
         POSITIVE,
@@ -105,6 +130,8 @@ pub const PARAMS: &[ParamDef] = &[
     // Not in the paper.
     def(
         "airframe.rotor_inertia_kgm2",
+        "FD_JR",
+        1.0,
         "kg·m²",
         0.0,
         ZERO_OK,
@@ -113,6 +140,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.omega_max_radps",
+        "FD_WMAX",
+        1.0,
         "rad/s",
         0.0,
         POSITIVE,
@@ -121,6 +150,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.motor_time_constant_s",
+        "FD_MOT_TAU",
+        1.0,
         "s",
         0.0,
         POSITIVE,
@@ -129,6 +160,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "airframe.drag_coefficient_ns2pm2",
+        "SIM_DRAG",
+        1.0,
         "N·s²/m²",
         0.0,
         ZERO_OK,
@@ -137,6 +170,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "environment.gravity_mps2",
+        "SIM_GRAVITY",
+        1.0,
         "m/s²",
         0.0,
         POSITIVE,
@@ -145,6 +180,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "environment.wind_north_mps",
+        "SIM_WIND_N",
+        1.0,
         "m/s",
         -100.0,
         ZERO_OK,
@@ -153,6 +190,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "environment.wind_east_mps",
+        "SIM_WIND_E",
+        1.0,
         "m/s",
         -100.0,
         ZERO_OK,
@@ -161,6 +200,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "environment.wind_down_mps",
+        "SIM_WIND_D",
+        1.0,
         "m/s",
         -100.0,
         ZERO_OK,
@@ -169,6 +210,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "sim.physics_rate_hz",
+        "SIM_RATE_HZ",
+        1.0,
         "Hz",
         50.0,
         ZERO_OK,
@@ -177,6 +220,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.outer_rate_hz",
+        "FD_OUTER_HZ",
+        1.0,
         "Hz",
         1.0,
         ZERO_OK,
@@ -185,6 +230,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.pos_xy_p",
+        "PSC_POSXY_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -193,6 +240,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.pos_z_p",
+        "PSC_POSZ_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -201,6 +250,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.vel_xy_p",
+        "PSC_VELXY_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -209,6 +260,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.vel_xy_i",
+        "PSC_VELXY_I",
+        1.0,
         "1/s²",
         0.0,
         ZERO_OK,
@@ -217,6 +270,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.vel_z_p",
+        "PSC_VELZ_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -225,6 +280,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.vel_z_i",
+        "PSC_VELZ_I",
+        1.0,
         "1/s²",
         0.0,
         ZERO_OK,
@@ -233,6 +290,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.att_rp_p",
+        "FD_ATT_RP_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -241,6 +300,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.att_yaw_p",
+        "ATC_ANG_YAW_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -249,6 +310,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.rate_rp_p",
+        "FD_RATE_RP_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -257,6 +320,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.rate_rp_i",
+        "FD_RATE_RP_I",
+        1.0,
         "1/s²",
         0.0,
         ZERO_OK,
@@ -265,6 +330,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.rate_yaw_p",
+        "FD_RATE_Y_P",
+        1.0,
         "1/s",
         0.0,
         POSITIVE,
@@ -273,6 +340,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "control.rate_yaw_i",
+        "FD_RATE_Y_I",
+        1.0,
         "1/s²",
         0.0,
         ZERO_OK,
@@ -281,6 +350,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.speed_xy_mps",
+        "WPNAV_SPEED",
+        100.0,
         "m/s",
         0.0,
         POSITIVE,
@@ -289,6 +360,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.speed_up_mps",
+        "WPNAV_SPEED_UP",
+        100.0,
         "m/s",
         0.0,
         POSITIVE,
@@ -297,6 +370,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.speed_down_mps",
+        "WPNAV_SPEED_DN",
+        100.0,
         "m/s",
         0.0,
         POSITIVE,
@@ -305,6 +380,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.accel_xy_mps2",
+        "WPNAV_ACCEL",
+        100.0,
         "m/s²",
         0.0,
         POSITIVE,
@@ -313,6 +390,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.accel_z_mps2",
+        "WPNAV_ACCEL_Z",
+        100.0,
         "m/s²",
         0.0,
         POSITIVE,
@@ -321,6 +400,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.tilt_max_deg",
+        "ANGLE_MAX",
+        100.0,
         "deg",
         0.0,
         POSITIVE,
@@ -329,6 +410,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.yaw_rate_max_degps",
+        "ATC_RATE_Y_MAX",
+        1.0,
         "deg/s",
         0.0,
         POSITIVE,
@@ -337,6 +420,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.yaw_accel_share",
+        "FD_YAW_ACC_SHR",
+        1.0,
         "",
         0.0,
         POSITIVE,
@@ -345,6 +430,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.omega_min_radps",
+        "FD_WMIN",
+        1.0,
         "rad/s",
         0.0,
         ZERO_OK,
@@ -353,6 +440,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "limits.omega_spin_armed_radps",
+        "FD_WSPIN",
+        1.0,
         "rad/s",
         0.0,
         ZERO_OK,
@@ -361,6 +450,8 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "landing.speed_mps",
+        "LAND_SPEED",
+        100.0,
         "m/s",
         0.0,
         POSITIVE,
@@ -369,13 +460,120 @@ pub const PARAMS: &[ParamDef] = &[
     ),
     def(
         "landing.alt_low_m",
+        "LAND_ALT_LOW",
+        100.0,
         "m",
         0.0,
         ZERO_OK,
         1000.0,
         "below this height the final descent rate applies (LAND_ALT_LOW)",
     ),
+    def(
+        "vehicle.sysid",
+        "SYSID_THISMAV",
+        1.0,
+        "",
+        1.0,
+        ZERO_OK,
+        254.0,
+        "MAVLink system id of this vehicle",
+    ),
+    def(
+        "vehicle.takeoff_alt_m",
+        "PILOT_TKOFF_ALT",
+        100.0,
+        "m",
+        0.0,
+        ZERO_OK,
+        1000.0,
+        "default take-off height when a command gives none",
+    ),
+    def(
+        "vehicle.rtl_alt_m",
+        "RTL_ALT",
+        100.0,
+        "m",
+        0.0,
+        ZERO_OK,
+        1000.0,
+        "RTL climbs to at least this height above home before returning",
+    ),
+    def(
+        "vehicle.arming_check",
+        "ARMING_CHECK",
+        1.0,
+        "",
+        0.0,
+        ZERO_OK,
+        1.0,
+        "1: pre-arm checks on; 0: skip them",
+    ),
+    def(
+        "vehicle.disarm_delay_s",
+        "DISARM_DELAY",
+        1.0,
+        "s",
+        0.0,
+        ZERO_OK,
+        127.0,
+        "disarm this long after landing (0: never)",
+    ),
+    def(
+        "vehicle.gcs_timeout_s",
+        "FD_VEL_TIMEOUT",
+        1.0,
+        "s",
+        0.1,
+        ZERO_OK,
+        60.0,
+        "a guided velocity not refreshed for this long becomes a hold",
+    ),
+    def(
+        "battery.capacity_mah",
+        "BATT_CAPACITY",
+        1.0,
+        "mAh",
+        0.0,
+        POSITIVE,
+        1_000_000.0,
+        "battery capacity",
+    ),
+    def(
+        "battery.voltage_full_v",
+        "FD_BATT_VFULL",
+        1.0,
+        "V",
+        0.0,
+        POSITIVE,
+        100.0,
+        "battery voltage when full",
+    ),
+    def(
+        "battery.voltage_empty_v",
+        "FD_BATT_VEMPTY",
+        1.0,
+        "V",
+        0.0,
+        POSITIVE,
+        100.0,
+        "battery voltage when empty",
+    ),
+    def(
+        "battery.efficiency",
+        "FD_BATT_EFF",
+        1.0,
+        "",
+        0.0,
+        POSITIVE,
+        1.0,
+        "share of battery power that reaches the rotors as induced power",
+    ),
 ];
+
+/// Index of the parameter named `name` on MAVLink.
+pub fn index_of_mav_name(name: &str) -> Option<usize> {
+    PARAMS.iter().position(|p| p.mav_name == name)
+}
 
 /// Index of `key` in [`PARAMS`].
 pub fn index_of(key: &str) -> Option<usize> {
@@ -417,6 +615,17 @@ mod tests {
     fn keys_are_unique_and_sectioned() {
         for (i, p) in PARAMS.iter().enumerate() {
             assert_eq!(index_of(p.key), Some(i), "duplicate key {}", p.key);
+            assert_eq!(
+                index_of_mav_name(p.mav_name),
+                Some(i),
+                "duplicate name {}",
+                p.mav_name
+            );
+            assert!(
+                p.mav_name.len() <= 16 && !p.mav_name.is_empty(),
+                "{}",
+                p.mav_name
+            );
             assert_eq!(
                 p.key.split('.').count(),
                 2,

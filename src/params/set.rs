@@ -61,6 +61,57 @@ impl ParamSet {
         &self.files[self.origin[i]]
     }
 
+    /// Changes parameter `index` (registry order) to `value` if it is in range; the change is
+    /// attributed to `origin` (e.g. the state file it will be persisted to).
+    pub fn set(&mut self, index: usize, value: f64, origin: &Path) -> Result<(), String> {
+        let def = PARAMS
+            .get(index)
+            .ok_or_else(|| format!("no parameter #{index}"))?;
+        def.check(value)?;
+        let file = match self.files.iter().position(|f| f == origin) {
+            Some(i) => i,
+            None => {
+                self.files.push(origin.to_path_buf());
+                self.files.len() - 1
+            }
+        };
+        self.values[index] = value;
+        self.origin[index] = file;
+        Ok(())
+    }
+
+    /// Value by registry index.
+    pub fn value(&self, index: usize) -> f64 {
+        self.values[index]
+    }
+
+    /// The values that differ from `base`, as a TOML overlay (sections as in `params/`).
+    pub fn overlay_against(&self, base: &ParamSet) -> String {
+        let mut sections: Vec<(&str, Vec<String>)> = Vec::new();
+        for (i, def) in PARAMS.iter().enumerate() {
+            if self.values[i].to_bits() == base.values[i].to_bits() {
+                continue;
+            }
+            let (section, name) = def.key.split_once('.').unwrap_or(("", def.key));
+            let line = format!("{name} = {:?}", self.values[i]);
+            match sections.iter_mut().find(|(s, _)| *s == section) {
+                Some((_, lines)) => lines.push(line),
+                None => sections.push((section, vec![line])),
+            }
+        }
+        let mut out = String::from(
+            "# Parameters changed over MAVLink (an overlay on the vehicle's files).\n",
+        );
+        for (section, lines) in sections {
+            out.push_str(&format!("\n[{section}]\n"));
+            for l in lines {
+                out.push_str(&l);
+                out.push('\n');
+            }
+        }
+        out
+    }
+
     /// Every (definition, value), in registry order.
     pub fn iter(&self) -> impl Iterator<Item = (&'static ParamDef, f64)> + '_ {
         PARAMS.iter().zip(self.values.iter().copied())

@@ -24,6 +24,31 @@ pub struct LandingConfig {
     pub alt_low: f64,
 }
 
+/// Autopilot behaviour (ArduCopter's meanings).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AutopilotConfig {
+    pub sysid: u8,
+    /// m above home.
+    pub takeoff_alt: f64,
+    /// m above home.
+    pub rtl_alt: f64,
+    pub arming_check: bool,
+    /// s; 0 = never.
+    pub disarm_delay: f64,
+    /// s.
+    pub velocity_timeout: f64,
+}
+
+/// A simple battery: capacity and a voltage that falls linearly with the charge used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatteryConfig {
+    pub capacity_mah: f64,
+    pub voltage_full: f64,
+    pub voltage_empty: f64,
+    /// Induced (ideal) rotor power / battery power.
+    pub efficiency: f64,
+}
+
 /// Everything one vehicle is configured with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleConfig {
@@ -32,6 +57,8 @@ pub struct VehicleConfig {
     pub sim: SimConfig,
     pub control: ControllerConfig,
     pub landing: LandingConfig,
+    pub autopilot: AutopilotConfig,
+    pub battery: BatteryConfig,
 }
 
 impl VehicleConfig {
@@ -153,7 +180,32 @@ impl VehicleConfig {
             speed: p.get("landing.speed_mps"),
             alt_low: p.get("landing.alt_low_m"),
         };
+        let autopilot = AutopilotConfig {
+            sysid: p.get("vehicle.sysid") as u8,
+            takeoff_alt: p.get("vehicle.takeoff_alt_m"),
+            rtl_alt: p.get("vehicle.rtl_alt_m"),
+            arming_check: p.get("vehicle.arming_check") >= 0.5,
+            disarm_delay: p.get("vehicle.disarm_delay_s"),
+            velocity_timeout: p.get("vehicle.gcs_timeout_s"),
+        };
+        if p.get("vehicle.sysid").fract() != 0.0 {
+            return Err(p.invalid("vehicle.sysid", "must be a whole number"));
+        }
+        let battery = BatteryConfig {
+            capacity_mah: p.get("battery.capacity_mah"),
+            voltage_full: p.get("battery.voltage_full_v"),
+            voltage_empty: p.get("battery.voltage_empty_v"),
+            efficiency: p.get("battery.efficiency"),
+        };
+        if battery.voltage_empty >= battery.voltage_full {
+            return Err(p.invalid(
+                "battery.voltage_empty_v",
+                "must be below battery.voltage_full_v",
+            ));
+        }
         Ok(Self {
+            autopilot,
+            battery,
             airframe,
             environment,
             sim,

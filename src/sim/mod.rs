@@ -5,8 +5,10 @@ mod clock;
 mod fixed;
 mod flight_log;
 pub mod scenario;
+mod sim_vehicle;
 mod world;
 
 pub use clock::SimTime;
 pub use flight_log::{COLUMNS, FlightLog, LOG_INTERVAL_US, LoggedTarget};
+pub use sim_vehicle::{Battery, SimVehicle};
 pub use world::World;

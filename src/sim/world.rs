@@ -82,6 +82,20 @@ impl World {
         self.output = None;
     }
 
+    /// Applies a changed configuration (parameters set live), keeping the flight state.
+    pub fn apply_config(&mut self, config: VehicleConfig) {
+        self.plant.set_model(config.airframe, config.environment);
+        self.controller.set_config(config.control);
+        self.config = config;
+    }
+
+    /// Limits the horizontal speed below the configured one (DO_CHANGE_SPEED), m/s.
+    pub fn set_speed_xy(&mut self, speed: f64) {
+        let mut c = *self.controller.config();
+        c.limits.speed_xy = speed;
+        self.controller.set_config(c);
+    }
+
     pub fn set_setpoint(&mut self, setpoint: Setpoint) {
         self.setpoint = setpoint;
     }

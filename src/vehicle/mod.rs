@@ -1,6 +1,12 @@
-//! Vehicle logic above the controller (sans-IO). For now the land detector; flight modes,
-//! arming and missions come with the MAVLink vehicle.
+//! Vehicle logic above the controller (sans-IO): the land detector, flight modes, the
+//! autopilot that turns modes and guided commands into setpoints, and geodetic frames.
 
+mod autopilot;
+mod geo;
 mod land_detector;
+mod mode;
 
+pub use autopilot::{Autopilot, Event, GuidedTarget, Refusal, Severity};
+pub use geo::{GeoPoint, LocalFrame};
 pub use land_detector::LandDetector;
+pub use mode::FlightMode;

@@ -1,0 +1,419 @@
+//! The only socket code: UDP and TCP endpoints, the peer table, fan-out, and the real-time loop
+//! that paces the simulation and hands frames to the sans-IO MAVLink core.
+//!
+//! Untrusted input is bounded everywhere: channels have fixed capacity (a full one drops),
+//! a stream buffer is capped in `codec`, and each loop turn handles a bounded number of frames
+//! before the simulation steps again, so a flood slows nothing but itself.
+
+use std::collections::HashMap;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::net::{TcpListener, UdpSocket};
+use tokio::sync::mpsc;
+
+use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
+use crate::mavlink::core::{LinkId, MavlinkVehicle};
+use crate::sim::SimVehicle;
+
+/// Where to send or listen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Endpoint {
+    Udp(SocketAddr),
+    Tcp(SocketAddr),
+}
+
+impl std::str::FromStr for Endpoint {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (kind, addr) = s
+            .split_once(':')
+            .ok_or_else(|| format!("`{s}`: expected udp:HOST:PORT or tcp:HOST:PORT"))?;
+        let addr: SocketAddr = addr.parse().map_err(|e| format!("`{s}`: {e}"))?;
+        match kind {
+            "udp" => Ok(Endpoint::Udp(addr)),
+            "tcp" => Ok(Endpoint::Tcp(addr)),
+            _ => Err(format!("`{s}`: expected udp: or tcp:")),
+        }
+    }
+}
+
+/// Simulated seconds per wall second.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speedup {
+    Factor(f64),
+    Max,
+}
+
+impl std::str::FromStr for Speedup {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "max" {
+            return Ok(Speedup::Max);
+        }
+        match s.parse::<f64>() {
+            Ok(f) if f.is_finite() && f > 0.0 && f <= 100_000.0 => Ok(Speedup::Factor(f)),
+            _ => Err(format!("`{s}`: a factor in (0, 100000] or `max`")),
+        }
+    }
+}
+
+pub struct RunOptions {
+    /// UDP targets the vehicle sends to first.
+    pub outs: Vec<SocketAddr>,
+    pub listens: Vec<Endpoint>,
+    pub speedup: Speedup,
+    /// Wall-clock Unix time at simulated zero, µs.
+    pub unix_epoch_us: u64,
+}
+
+/// A UDP peer heard on a listening socket is forgotten after this much silence.
+const PEER_TIMEOUT: Duration = Duration::from_secs(10);
+/// Frames handled per loop turn before the simulation steps again.
+const FRAMES_PER_TURN: usize = 2000;
+/// Longest stretch of simulated time stepped in one turn, µs (keeps the loop responsive).
+const MAX_SIM_PER_TURN_US: u64 = 20_000;
+const CHANNEL: usize = 4096;
+
+enum Inbound {
+    Datagram {
+        socket: usize,
+        from: SocketAddr,
+        data: Vec<u8>,
+    },
+    TcpOpen {
+        link: LinkId,
+        writer: mpsc::Sender<Vec<u8>>,
+    },
+    TcpData {
+        link: LinkId,
+        frames: Vec<Frame>,
+    },
+    TcpClosed {
+        link: LinkId,
+    },
+}
+
+enum Peer {
+    Udp {
+        socket: usize,
+        addr: SocketAddr,
+        fixed: bool,
+        last: Instant,
+    },
+    Tcp {
+        writer: mpsc::Sender<Vec<u8>>,
+    },
+}
+
+/// Runs the vehicle until the process is stopped.
+pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Result<()> {
+    let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
+    let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
+    let mut core = MavlinkVehicle::new(options.unix_epoch_us);
+    let mut peers: HashMap<LinkId, Peer> = HashMap::new();
+    let mut udp_links: HashMap<(usize, SocketAddr), LinkId> = HashMap::new();
+    let mut next_link = 0u64;
+    let mut new_link = || {
+        next_link += 1;
+        LinkId(next_link)
+    };
+
+    for addr in &options.outs {
+        let bind: SocketAddr = if addr.ip().is_loopback() {
+            "127.0.0.1:0"
+        } else {
+            "0.0.0.0:0"
+        }
+        .parse()
+        .expect("literal");
+        let socket = Arc::new(UdpSocket::bind(bind).await?);
+        let index = sockets.len();
+        sockets.push(socket.clone());
+        spawn_udp_reader(index, socket, tx.clone());
+        let link = new_link();
+        udp_links.insert((index, *addr), link);
+        peers.insert(
+            link,
+            Peer::Udp {
+                socket: index,
+                addr: *addr,
+                fixed: true,
+                last: Instant::now(),
+            },
+        );
+        core.add_link(link);
+        tracing::info!("sending to udp:{addr}");
+    }
+    let tcp_ids = Arc::new(std::sync::atomic::AtomicU64::new(1 << 32));
+    for endpoint in &options.listens {
+        match *endpoint {
+            Endpoint::Udp(addr) => {
+                let socket = Arc::new(
+                    UdpSocket::bind(addr)
+                        .await
+                        .map_err(|e| with_addr(e, "udp", addr))?,
+                );
+                let index = sockets.len();
+                sockets.push(socket.clone());
+                spawn_udp_reader(index, socket, tx.clone());
+                tracing::info!("listening on udp:{addr}");
+            }
+            Endpoint::Tcp(addr) => {
+                let listener = TcpListener::bind(addr)
+                    .await
+                    .map_err(|e| with_addr(e, "tcp", addr))?;
+                tracing::info!("listening on tcp:{addr}");
+                let (tx, ids) = (tx.clone(), tcp_ids.clone());
+                tokio::spawn(async move {
+                    loop {
+                        let Ok((stream, from)) = listener.accept().await else {
+                            continue;
+                        };
+                        let _ = stream.set_nodelay(true);
+                        let link = LinkId(ids.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
+                        tracing::info!("tcp client {from}");
+                        spawn_tcp_client(link, stream, tx.clone());
+                    }
+                });
+            }
+        }
+    }
+    drop(tx);
+
+    let wall0 = Instant::now();
+    let mut sim0 = vehicle.time();
+    let mut last_aging = Instant::now();
+    loop {
+        // 1. Frames that have arrived (bounded per turn).
+        let mut handled = 0;
+        while handled < FRAMES_PER_TURN {
+            let Ok(msg) = rx.try_recv() else { break };
+            handled += 1;
+            handle_inbound(
+                msg,
+                &mut core,
+                &mut vehicle,
+                &mut peers,
+                &mut udp_links,
+                &mut new_link,
+            );
+            flush(&mut core, &peers, &sockets);
+        }
+
+        // 2. Simulated time catches up with the wall clock (or runs flat out).
+        let target = match options.speedup {
+            Speedup::Factor(f) => {
+                sim0.after_micros((wall0.elapsed().as_secs_f64() * f * 1e6) as u64)
+            }
+            Speedup::Max => vehicle.time().after_micros(MAX_SIM_PER_TURN_US),
+        };
+        let limit = vehicle.time().after_micros(MAX_SIM_PER_TURN_US);
+        while vehicle.time() < target.min(limit) {
+            vehicle.step();
+        }
+        if let Speedup::Factor(f) = options.speedup
+            && target > limit
+        {
+            // Falling behind: do not try to catch up in a burst later.
+            sim0 = vehicle.time();
+            let _ = f;
+        }
+        core.poll(&mut vehicle);
+        flush(&mut core, &peers, &sockets);
+
+        // 3. Housekeeping: persistence, reboot, silent UDP peers.
+        if let Some((file, text)) = vehicle.take_param_overlay()
+            && let Err(e) = write_atomically(&file, &text)
+        {
+            tracing::warn!("{}: cannot save parameters: {e}", file.display());
+        }
+        if core.take_reboot_request() {
+            match vehicle.rebooted() {
+                Ok(v) => {
+                    vehicle = v;
+                    tracing::info!("rebooted");
+                }
+                Err(e) => tracing::warn!("reboot failed, keeping the running vehicle: {e}"),
+            }
+        }
+        if last_aging.elapsed() > Duration::from_secs(1) {
+            last_aging = Instant::now();
+            let stale: Vec<LinkId> = peers
+                .iter()
+                .filter(|(_, p)| matches!(p, Peer::Udp { fixed: false, last, .. } if last.elapsed() > PEER_TIMEOUT))
+                .map(|(l, _)| *l)
+                .collect();
+            for link in stale {
+                peers.remove(&link);
+                udp_links.retain(|_, l| *l != link);
+                core.remove_link(link);
+            }
+        }
+
+        // 4. Wait for the next step or the next frame.
+        match options.speedup {
+            Speedup::Max => tokio::task::yield_now().await,
+            Speedup::Factor(f) => {
+                let step = Duration::from_micros(vehicle.config().sim.step_us)
+                    .div_f64(f)
+                    .max(Duration::from_micros(200));
+                tokio::select! {
+                    msg = rx.recv() => {
+                        if let Some(msg) = msg {
+                            handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link);
+                            flush(&mut core, &peers, &sockets);
+                        }
+                    }
+                    _ = tokio::time::sleep(step) => {}
+                }
+            }
+        }
+    }
+}
+
+fn with_addr(e: std::io::Error, kind: &str, addr: SocketAddr) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("cannot listen on {kind}:{addr}: {e}"))
+}
+
+fn handle_inbound(
+    msg: Inbound,
+    core: &mut MavlinkVehicle,
+    vehicle: &mut SimVehicle,
+    peers: &mut HashMap<LinkId, Peer>,
+    udp_links: &mut HashMap<(usize, SocketAddr), LinkId>,
+    new_link: &mut impl FnMut() -> LinkId,
+) {
+    match msg {
+        Inbound::Datagram { socket, from, data } => {
+            let link = *udp_links.entry((socket, from)).or_insert_with(|| {
+                let link = new_link();
+                peers.insert(
+                    link,
+                    Peer::Udp {
+                        socket,
+                        addr: from,
+                        fixed: false,
+                        last: Instant::now(),
+                    },
+                );
+                core.add_link(link);
+                link
+            });
+            if let Some(Peer::Udp { last, .. }) = peers.get_mut(&link) {
+                *last = Instant::now();
+            }
+            for frame in split_datagram(&data) {
+                core.handle(link, &frame, vehicle);
+            }
+        }
+        Inbound::TcpOpen { link, writer } => {
+            peers.insert(link, Peer::Tcp { writer });
+            core.add_link(link);
+        }
+        Inbound::TcpData { link, frames } => {
+            for frame in &frames {
+                core.handle(link, frame, vehicle);
+            }
+        }
+        Inbound::TcpClosed { link } => {
+            peers.remove(&link);
+            core.remove_link(link);
+        }
+    }
+}
+
+fn flush(core: &mut MavlinkVehicle, peers: &HashMap<LinkId, Peer>, sockets: &[Arc<UdpSocket>]) {
+    for out in core.take_outgoing() {
+        match peers.get(&out.link) {
+            Some(Peer::Udp { socket, addr, .. }) => {
+                // Non-blocking: a full socket buffer drops the datagram, never stalls the loop.
+                let _ = sockets[*socket].try_send_to(&out.bytes, *addr);
+            }
+            Some(Peer::Tcp { writer }) => {
+                let _ = writer.try_send(out.bytes);
+            }
+            None => {}
+        }
+    }
+}
+
+fn spawn_udp_reader(index: usize, socket: Arc<UdpSocket>, tx: mpsc::Sender<Inbound>) {
+    tokio::spawn(async move {
+        let mut buf = vec![0u8; 65_536];
+        loop {
+            match socket.recv_from(&mut buf).await {
+                Ok((n, from)) => {
+                    let msg = Inbound::Datagram {
+                        socket: index,
+                        from,
+                        data: buf[..n].to_vec(),
+                    };
+                    if tx.send(msg).await.is_err() {
+                        return;
+                    }
+                }
+                // ICMP port unreachable from a peer that went away: keep listening.
+                Err(_) => tokio::time::sleep(Duration::from_millis(1)).await,
+            }
+        }
+    });
+}
+
+fn spawn_tcp_client(link: LinkId, stream: tokio::net::TcpStream, tx: mpsc::Sender<Inbound>) {
+    let (mut reader, mut writer) = stream.into_split();
+    let (out_tx, mut out_rx) = mpsc::channel::<Vec<u8>>(CHANNEL);
+    tokio::spawn(async move {
+        while let Some(bytes) = out_rx.recv().await {
+            if writer.write_all(&bytes).await.is_err() {
+                break;
+            }
+        }
+    });
+    tokio::spawn(async move {
+        if tx
+            .send(Inbound::TcpOpen {
+                link,
+                writer: out_tx,
+            })
+            .await
+            .is_err()
+        {
+            return;
+        }
+        let mut splitter = FrameSplitter::default();
+        let mut buf = vec![0u8; 4096];
+        loop {
+            match reader.read(&mut buf).await {
+                Ok(0) | Err(_) => break,
+                Ok(n) => {
+                    let frames = splitter.push(&buf[..n]);
+                    if frames.is_empty() {
+                        continue;
+                    }
+                    if tx.send(Inbound::TcpData { link, frames }).await.is_err() {
+                        return;
+                    }
+                }
+            }
+        }
+        let _ = tx.send(Inbound::TcpClosed { link }).await;
+    });
+}
+
+/// Writes `text` to `path` so that a crash mid-write leaves either the old or the new file.
+pub fn write_atomically(path: &std::path::Path, text: &str) -> std::io::Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp: PathBuf = path.with_extension("toml.tmp");
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        std::io::Write::write_all(&mut f, text.as_bytes())?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}

@@ -1,0 +1,152 @@
+//! Framing: split a byte stream or datagram into MAVLink frames, check them with the mavlink
+//! crate, and encode outgoing messages as MAVLink 2. Bounded: a stream buffer never holds more
+//! than `MAX_BUFFER` bytes, whatever arrives.
+
+use mavlink::dialects::common::MavMessage;
+use mavlink::{MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message};
+
+/// Longest MAVLink frame (v2 with signature).
+pub const MAX_FRAME: usize = 280;
+/// A stream buffer larger than this is garbage and is dropped.
+const MAX_BUFFER: usize = 8 * MAX_FRAME;
+
+/// A frame that passed its CRC.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub system_id: u8,
+    pub component_id: u8,
+    pub version: MavlinkVersion,
+    pub message_id: u32,
+    /// Payload, zero-filled to the length the message id defines where MAVLink 2 trimmed it.
+    pub payload: Vec<u8>,
+    /// The decoded message, or None when this dialect cannot decode it (e.g. a command id it
+    /// does not define).
+    pub message: Option<MavMessage>,
+}
+
+/// Accumulates stream bytes and yields complete frames.
+#[derive(Default, Debug)]
+pub struct FrameSplitter {
+    buf: Vec<u8>,
+}
+
+impl FrameSplitter {
+    /// Adds `data` and returns every complete, CRC-valid frame in it; garbage is skipped.
+    pub fn push(&mut self, data: &[u8]) -> Vec<Frame> {
+        self.buf.extend_from_slice(data);
+        let mut out = Vec::new();
+        let mut start = 0;
+        while start < self.buf.len() {
+            let b = &self.buf[start..];
+            let Some(len) = frame_length(b) else {
+                start += 1;
+                continue;
+            };
+            if b.len() < len {
+                break; // wait for the rest
+            }
+            match decode(&b[..len]) {
+                Some(frame) => {
+                    out.push(frame);
+                    start += len;
+                }
+                None => start += 1, // bad CRC or unknown id: resynchronise
+            }
+        }
+        self.buf.drain(..start);
+        if self.buf.len() > MAX_BUFFER {
+            self.buf.clear();
+        }
+        out
+    }
+}
+
+/// All frames in one datagram (a datagram holds whole frames; a partial one is dropped).
+pub fn split_datagram(data: &[u8]) -> Vec<Frame> {
+    FrameSplitter::default().push(data)
+}
+
+/// Total length of the frame starting at `b[0]`, or None if `b[0]` is not a start marker.
+fn frame_length(b: &[u8]) -> Option<usize> {
+    match b.first()? {
+        0xFE => Some(b.get(1).map_or(MAX_FRAME, |&n| 8 + n as usize)),
+        0xFD => {
+            let n = *b.get(1).unwrap_or(&255) as usize;
+            let signed = b.get(2).is_some_and(|f| f & 1 != 0);
+            Some(12 + n + if signed { 13 } else { 0 })
+        }
+        _ => None,
+    }
+}
+
+fn decode(bytes: &[u8]) -> Option<Frame> {
+    let mut reader = mavlink::MavlinkReader::new(bytes);
+    let raw = reader.read_any_raw_message::<MavMessage>().ok()?;
+    let version = raw.version();
+    let message_id = raw.message_id();
+    let mut payload = raw.payload().to_vec();
+    if let Some(encoded) = encoded_len(message_id)
+        && payload.len() < encoded
+    {
+        payload.resize(encoded, 0);
+    }
+    let message = MavMessage::parse(version, message_id, &payload).ok();
+    Some(Frame {
+        system_id: raw.system_id() as u8,
+        component_id: raw.component_id(),
+        version,
+        message_id,
+        payload,
+        message,
+    })
+}
+
+/// Encoded (untrimmed) payload length of a message id this dialect knows.
+fn encoded_len(message_id: u32) -> Option<usize> {
+    use mavlink::MessageData;
+    use mavlink::dialects::common::*;
+    Some(match message_id {
+        COMMAND_LONG_DATA::ID => COMMAND_LONG_DATA::ENCODED_LEN,
+        COMMAND_INT_DATA::ID => COMMAND_INT_DATA::ENCODED_LEN,
+        _ => return None,
+    })
+}
+
+/// Encodes `message` as a MAVLink 2 frame from `system_id`/`component_id` with `sequence`.
+pub fn encode(system_id: u8, component_id: u8, sequence: u8, message: &MavMessage) -> Vec<u8> {
+    let mut raw = MAVLinkV2MessageRaw::new();
+    raw.serialize_message(
+        MavHeader {
+            system_id: system_id as u32,
+            component_id,
+            sequence,
+        },
+        message,
+    );
+    raw.raw_bytes().to_vec()
+}
+
+/// COMMAND_ACK for a command id the dialect may not define: encode with a stand-in id, then
+/// write the real one into the payload and recompute the CRC.
+pub fn encode_command_ack(
+    system_id: u8,
+    component_id: u8,
+    sequence: u8,
+    command_id: u16,
+    ack: &mavlink::dialects::common::COMMAND_ACK_DATA,
+) -> Vec<u8> {
+    use mavlink::MessageData;
+    use mavlink::dialects::common::COMMAND_ACK_DATA;
+    let mut bytes = encode(
+        system_id,
+        component_id,
+        sequence,
+        &MavMessage::COMMAND_ACK(ack.clone()),
+    );
+    // v2 header is 10 bytes; the command id is the payload's first two bytes (little endian).
+    let len = bytes[1] as usize;
+    bytes[10..12].copy_from_slice(&command_id.to_le_bytes());
+    let crc = mavlink::calculate_crc(&bytes[1..10 + len], COMMAND_ACK_DATA::EXTRA_CRC);
+    bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+    bytes
+}

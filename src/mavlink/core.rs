@@ -1,0 +1,886 @@
+//! The MAVLink vehicle core: per-link state, the command, parameter, guided and mission
+//! microservices, and telemetry scheduling. Time comes in as an argument; bytes go out through
+//! `take_outgoing`. Every command addressed to us gets exactly one COMMAND_ACK.
+
+// SET_MODE, REQUEST_DATA_STREAM and the *_INT / BODY_NED frames are deprecated in the XML but
+// still what QGroundControl, MAVProxy and pymavlink send.
+#![allow(deprecated)]
+
+use std::collections::{BTreeMap, VecDeque};
+
+use mavlink::MessageData;
+use mavlink::dialects::common::*;
+use nalgebra::{Rotation3, Vector3};
+
+use super::codec::{Frame, encode, encode_command_ack};
+use super::identity::{AUTOPILOT_COMPONENT, mode_from_arducopter_number};
+use super::streams::{Schedule, default_interval};
+use super::telemetry;
+use crate::control::YawTarget;
+use crate::params::PARAMS;
+use crate::sim::{SimTime, SimVehicle};
+use crate::vehicle::{FlightMode, GeoPoint, Refusal, Severity};
+
+/// A peer: one UDP address or TCP connection, named by the I/O layer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct LinkId(pub u64);
+
+/// Bytes for one link.
+#[derive(Clone, Debug)]
+pub struct Outgoing {
+    pub link: LinkId,
+    pub bytes: Vec<u8>,
+}
+
+#[derive(Debug, Default)]
+struct Link {
+    schedule: Schedule,
+    sequence: u8,
+    last_heard: Option<SimTime>,
+}
+
+/// A command already executed, remembered to answer retransmissions without re-executing.
+#[derive(Clone, Copy, Debug)]
+struct Executed {
+    sender: (u8, u8),
+    command: u16,
+    result: MavResult,
+    at: SimTime,
+}
+
+const RECENT_COMMANDS: usize = 32;
+/// A retransmission older than this is executed again, µs.
+const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
+/// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
+const MAX_OUTBOX: usize = 4096;
+
+/// A command as both COMMAND_LONG and COMMAND_INT carry it.
+#[derive(Clone, Copy, Debug)]
+struct Command {
+    id: u16,
+    p: [f32; 4],
+    /// COMMAND_LONG params 5–7 as given; for COMMAND_INT, x and y scaled to degrees (e7).
+    x: f64,
+    y: f64,
+    z: f32,
+    /// COMMAND_INT's frame (None for COMMAND_LONG).
+    frame: Option<MavFrame>,
+    confirmation: u8,
+}
+
+pub struct MavlinkVehicle {
+    links: BTreeMap<LinkId, Link>,
+    recent: VecDeque<Executed>,
+    outbox: Vec<Outgoing>,
+    reboot_requested: bool,
+    /// Mode and armed state in the last heartbeat: a change is announced at once.
+    announced: Option<(FlightMode, bool)>,
+    /// Wall-clock Unix time at simulated time zero, µs (SYSTEM_TIME).
+    unix_epoch_us: u64,
+}
+
+impl MavlinkVehicle {
+    pub fn new(unix_epoch_us: u64) -> Self {
+        Self {
+            links: BTreeMap::new(),
+            recent: VecDeque::new(),
+            outbox: Vec::new(),
+            reboot_requested: false,
+            announced: None,
+            unix_epoch_us,
+        }
+    }
+
+    /// A new peer (a TCP client, a UDP peer heard from, or a configured --out target).
+    pub fn add_link(&mut self, link: LinkId) {
+        self.links.entry(link).or_default();
+    }
+
+    pub fn remove_link(&mut self, link: LinkId) {
+        self.links.remove(&link);
+    }
+
+    pub fn links(&self) -> impl Iterator<Item = LinkId> + '_ {
+        self.links.keys().copied()
+    }
+
+    /// When `link` was last heard from.
+    pub fn last_heard(&self, link: LinkId) -> Option<SimTime> {
+        self.links.get(&link).and_then(|l| l.last_heard)
+    }
+
+    pub fn take_outgoing(&mut self) -> Vec<Outgoing> {
+        std::mem::take(&mut self.outbox)
+    }
+
+    /// Whether a client asked for a reboot (the caller replaces the vehicle).
+    pub fn take_reboot_request(&mut self) -> bool {
+        std::mem::take(&mut self.reboot_requested)
+    }
+
+    fn send(&mut self, link: LinkId, sysid: u8, msg: &MavMessage) {
+        if self.outbox.len() >= MAX_OUTBOX {
+            return;
+        }
+        let Some(l) = self.links.get_mut(&link) else {
+            return;
+        };
+        let seq = l.sequence;
+        l.sequence = l.sequence.wrapping_add(1);
+        self.outbox.push(Outgoing {
+            link,
+            bytes: encode(sysid, AUTOPILOT_COMPONENT, seq, msg),
+        });
+    }
+
+    fn broadcast(&mut self, sysid: u8, msg: &MavMessage) {
+        let links: Vec<LinkId> = self.links.keys().copied().collect();
+        for link in links {
+            self.send(link, sysid, msg);
+        }
+    }
+
+    fn status_text(&mut self, sysid: u8, severity: Severity, text: &str) {
+        let severity = match severity {
+            Severity::Critical => MavSeverity::MAV_SEVERITY_CRITICAL,
+            Severity::Error => MavSeverity::MAV_SEVERITY_ERROR,
+            Severity::Warning => MavSeverity::MAV_SEVERITY_WARNING,
+            Severity::Notice => MavSeverity::MAV_SEVERITY_NOTICE,
+            Severity::Info => MavSeverity::MAV_SEVERITY_INFO,
+        };
+        let mut t: String = text.chars().filter(|c| c.is_ascii()).collect();
+        t.truncate(50);
+        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: t.as_str().into(),
+            id: 0,
+            chunk_seq: 0,
+        });
+        self.broadcast(sysid, &msg);
+    }
+
+    /// Telemetry that is due and the autopilot's events, to every link.
+    pub fn poll(&mut self, v: &mut SimVehicle) {
+        let now = v.time();
+        let sysid = v.autopilot().sysid();
+        for e in v.autopilot_mut().take_events() {
+            self.status_text(sysid, e.severity, &e.text);
+        }
+        let state = (v.autopilot().mode(), v.autopilot().is_armed());
+        if self.announced.is_some_and(|a| a != state) {
+            self.broadcast(sysid, &telemetry::heartbeat(v));
+        }
+        self.announced = Some(state);
+        let links: Vec<LinkId> = self.links.keys().copied().collect();
+        for link in links {
+            let due = self
+                .links
+                .get_mut(&link)
+                .map(|l| l.schedule.due(now))
+                .unwrap_or_default();
+            for id in due {
+                if let Some(msg) = telemetry::build(id, v, self.unix_epoch_us) {
+                    self.send(link, sysid, &msg);
+                }
+            }
+        }
+    }
+
+    /// One frame from `link`.
+    pub fn handle(&mut self, link: LinkId, frame: &Frame, v: &mut SimVehicle) {
+        let now = v.time();
+        let sysid = v.autopilot().sysid();
+        self.add_link(link);
+        if let Some(l) = self.links.get_mut(&link) {
+            l.last_heard = Some(now);
+        }
+        if frame.system_id == sysid && frame.component_id == AUTOPILOT_COMPONENT {
+            return; // our own traffic looped back
+        }
+        let sender = (frame.system_id, frame.component_id);
+        let for_us = |system: u8, component: u8| {
+            (system == 0 || system == sysid) && (component == 0 || component == AUTOPILOT_COMPONENT)
+        };
+        let Some(msg) = &frame.message else {
+            self.handle_undecodable(link, frame, sysid, &for_us);
+            return;
+        };
+        match msg {
+            MavMessage::COMMAND_LONG(c) if for_us(c.target_system, c.target_component) => {
+                let cmd = Command {
+                    id: c.command as u16,
+                    p: [c.param1, c.param2, c.param3, c.param4],
+                    x: c.param5 as f64,
+                    y: c.param6 as f64,
+                    z: c.param7,
+                    frame: None,
+                    confirmation: c.confirmation,
+                };
+                self.command(link, sender, cmd, v);
+            }
+            MavMessage::COMMAND_INT(c) if for_us(c.target_system, c.target_component) => {
+                let cmd = Command {
+                    id: c.command as u16,
+                    p: [c.param1, c.param2, c.param3, c.param4],
+                    x: c.x as f64 * 1e-7,
+                    y: c.y as f64 * 1e-7,
+                    z: c.z,
+                    frame: Some(c.frame),
+                    confirmation: 0,
+                };
+                self.command(link, sender, cmd, v);
+            }
+            MavMessage::SET_MODE(m) if m.target_system == sysid => {
+                let result = self.set_mode_numbers(m.base_mode.bits() as u32, m.custom_mode, v);
+                self.ack(
+                    link,
+                    sender,
+                    MavCmd::MAV_CMD_DO_SET_MODE as u16,
+                    result,
+                    sysid,
+                );
+            }
+            MavMessage::PARAM_REQUEST_LIST(p) if for_us(p.target_system, p.target_component) => {
+                for i in 0..PARAMS.len() {
+                    self.send_param(link, i, v);
+                }
+            }
+            MavMessage::PARAM_REQUEST_READ(p) if for_us(p.target_system, p.target_component) => {
+                let name = char_array_str(p.param_id.as_slice());
+                let index = if p.param_index >= 0 {
+                    Some(p.param_index as usize).filter(|i| *i < PARAMS.len())
+                } else {
+                    crate::params::index_of_mav_name(&name)
+                };
+                match index {
+                    Some(i) => self.send_param(link, i, v),
+                    None => self.status_text(
+                        sysid,
+                        Severity::Warning,
+                        &format!("Param {name} (#{}) not found", p.param_index),
+                    ),
+                }
+            }
+            MavMessage::PARAM_SET(p) if for_us(p.target_system, p.target_component) => {
+                self.param_set(p, v)
+            }
+            MavMessage::SET_POSITION_TARGET_LOCAL_NED(t)
+                if for_us(t.target_system, t.target_component) =>
+            {
+                if let Err(r) = self.local_target(t, v) {
+                    self.status_text(sysid, Severity::Warning, &r.0);
+                }
+            }
+            MavMessage::SET_POSITION_TARGET_GLOBAL_INT(t)
+                if for_us(t.target_system, t.target_component) =>
+            {
+                if let Err(r) = self.global_target(t, v) {
+                    self.status_text(sysid, Severity::Warning, &r.0);
+                }
+            }
+            MavMessage::REQUEST_DATA_STREAM(r) if for_us(r.target_system, r.target_component) => {
+                if let Some(l) = self.links.get_mut(&link) {
+                    l.schedule.request_stream(
+                        r.req_stream_id as u8,
+                        r.req_message_rate,
+                        r.start_stop != 0,
+                        now,
+                    );
+                }
+            }
+            MavMessage::TIMESYNC(t) if t.tc1 == 0 => {
+                let reply = MavMessage::TIMESYNC(TIMESYNC_DATA {
+                    tc1: (now.as_micros() * 1000) as i64,
+                    ts1: t.ts1,
+                    target_system: frame.system_id,
+                    target_component: frame.component_id,
+                });
+                self.send(link, sysid, &reply);
+            }
+            MavMessage::MISSION_REQUEST_LIST(m) if for_us(m.target_system, m.target_component) => {
+                // Missions come with issue 5: every mission type is empty for now.
+                let reply = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+                    count: 0,
+                    target_system: frame.system_id,
+                    target_component: frame.component_id,
+                    mission_type: m.mission_type,
+                    opaque_id: 0,
+                });
+                self.send(link, sysid, &reply);
+            }
+            MavMessage::MISSION_COUNT(m) if for_us(m.target_system, m.target_component) => {
+                self.mission_ack(
+                    link,
+                    frame,
+                    MavMissionResult::MAV_MISSION_UNSUPPORTED,
+                    m.mission_type,
+                    sysid,
+                );
+                self.status_text(sysid, Severity::Warning, "Mission upload not supported yet");
+            }
+            MavMessage::MISSION_CLEAR_ALL(m) if for_us(m.target_system, m.target_component) => {
+                self.mission_ack(
+                    link,
+                    frame,
+                    MavMissionResult::MAV_MISSION_ACCEPTED,
+                    m.mission_type,
+                    sysid,
+                );
+            }
+            MavMessage::MISSION_ITEM_INT(m) if for_us(m.target_system, m.target_component) => {
+                let result = if m.current == 2 {
+                    self.guided_mission_item(
+                        m.frame,
+                        m.x as f64 * 1e-7,
+                        m.y as f64 * 1e-7,
+                        m.z as f64,
+                        v,
+                    )
+                } else {
+                    Err(Refusal("Mission upload not supported yet".into()))
+                };
+                let code = match result {
+                    Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
+                    Err(r) => {
+                        self.status_text(sysid, Severity::Warning, &r.0);
+                        MavMissionResult::MAV_MISSION_ERROR
+                    }
+                };
+                self.mission_ack(link, frame, code, m.mission_type, sysid);
+            }
+            _ => {}
+        }
+    }
+
+    /// A frame the dialect could not decode: a command with an id it does not define still gets
+    /// its COMMAND_ACK (UNSUPPORTED); anything else is ignored.
+    fn handle_undecodable(
+        &mut self,
+        link: LinkId,
+        frame: &Frame,
+        sysid: u8,
+        for_us: &dyn Fn(u8, u8) -> bool,
+    ) {
+        let p = &frame.payload;
+        let (id, target) = match frame.message_id {
+            COMMAND_LONG_DATA::ID if p.len() >= 32 => {
+                (u16::from_le_bytes([p[28], p[29]]), (p[30], p[31]))
+            }
+            COMMAND_INT_DATA::ID if p.len() >= 32 => {
+                (u16::from_le_bytes([p[28], p[29]]), (p[30], p[31]))
+            }
+            _ => return,
+        };
+        if for_us(target.0, target.1) {
+            self.ack(
+                link,
+                (frame.system_id, frame.component_id),
+                id,
+                MavResult::MAV_RESULT_UNSUPPORTED,
+                sysid,
+            );
+        }
+    }
+
+    fn mission_ack(
+        &mut self,
+        link: LinkId,
+        frame: &Frame,
+        result: MavMissionResult,
+        mission_type: MavMissionType,
+        sysid: u8,
+    ) {
+        let ack = MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: frame.system_id,
+            target_component: frame.component_id,
+            mavtype: result,
+            mission_type,
+            opaque_id: 0,
+        });
+        self.send(link, sysid, &ack);
+    }
+
+    fn ack(&mut self, link: LinkId, sender: (u8, u8), command: u16, result: MavResult, sysid: u8) {
+        if self.outbox.len() >= MAX_OUTBOX {
+            return;
+        }
+        let Some(l) = self.links.get_mut(&link) else {
+            return;
+        };
+        let seq = l.sequence;
+        l.sequence = l.sequence.wrapping_add(1);
+        let ack = COMMAND_ACK_DATA {
+            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
+            result,
+            progress: 0,
+            result_param2: 0,
+            target_system: sender.0,
+            target_component: sender.1,
+        };
+        self.outbox.push(Outgoing {
+            link,
+            bytes: encode_command_ack(sysid, AUTOPILOT_COMPONENT, seq, command, &ack),
+        });
+    }
+
+    fn command(&mut self, link: LinkId, sender: (u8, u8), cmd: Command, v: &mut SimVehicle) {
+        let now = v.time();
+        let sysid = v.autopilot().sysid();
+        if cmd.confirmation > 0
+            && let Some(done) = self
+                .recent
+                .iter()
+                .rev()
+                .find(|e| e.sender == sender && e.command == cmd.id)
+            && now.micros_since(done.at) < RETRANSMIT_WINDOW_US
+        {
+            let result = done.result;
+            self.ack(link, sender, cmd.id, result, sysid);
+            return;
+        }
+        let result = match self.execute(link, &cmd, v) {
+            Ok(r) => r,
+            Err(refusal) => {
+                self.status_text(sysid, Severity::Warning, &refusal.0);
+                MavResult::MAV_RESULT_DENIED
+            }
+        };
+        if self.recent.len() >= RECENT_COMMANDS {
+            self.recent.pop_front();
+        }
+        self.recent.push_back(Executed {
+            sender,
+            command: cmd.id,
+            result,
+            at: now,
+        });
+        self.ack(link, sender, cmd.id, result, sysid);
+    }
+
+    fn execute(
+        &mut self,
+        link: LinkId,
+        c: &Command,
+        v: &mut SimVehicle,
+    ) -> Result<MavResult, Refusal> {
+        const ACCEPTED: MavResult = MavResult::MAV_RESULT_ACCEPTED;
+        let landed = v.is_landed();
+        let estimate = v.estimate();
+        let now = v.time();
+        let sysid = v.autopilot().sysid();
+        let p = c.p;
+        let finite = |x: f32, what: &str| {
+            if x.is_finite() {
+                Ok(x as f64)
+            } else {
+                Err(Refusal(format!("{what} is not a number")))
+            }
+        };
+        match c.id {
+            400 => {
+                // COMPONENT_ARM_DISARM
+                let ap = v.autopilot_mut();
+                if p[0] == 1.0 {
+                    ap.arm(p[1] == 2989.0, landed)?;
+                } else if p[0] == 0.0 {
+                    ap.disarm(p[1] == 21196.0, landed)?;
+                } else {
+                    return Err(Refusal(format!("Arm: param1 {} must be 0 or 1", p[0])));
+                }
+                Ok(ACCEPTED)
+            }
+            176 => Ok(self.set_mode_numbers(p[0] as u32, p[1] as u32, v)),
+            22 => {
+                // NAV_TAKEOFF: param7 altitude above home
+                let alt = finite(c.z, "Takeoff altitude")?;
+                v.autopilot_mut().takeoff(alt, &estimate, landed)?;
+                Ok(ACCEPTED)
+            }
+            21 => {
+                v.autopilot_mut()
+                    .set_mode(FlightMode::Land, &estimate, landed)?;
+                Ok(ACCEPTED)
+            }
+            20 => {
+                v.autopilot_mut()
+                    .set_mode(FlightMode::Rtl, &estimate, landed)?;
+                Ok(ACCEPTED)
+            }
+            192 => {
+                // DO_REPOSITION: p1 speed, p2 flags (1 = switch to GUIDED), p4 yaw deg, lat/lon/alt
+                if v.autopilot().mode() != FlightMode::Guided {
+                    if p[1] as u32 & 1 == 0 {
+                        return Err(Refusal(
+                            "Reposition: not in GUIDED (set the CHANGE_MODE flag)".into(),
+                        ));
+                    }
+                    v.autopilot_mut()
+                        .set_mode(FlightMode::Guided, &estimate, landed)?;
+                }
+                let frame = c.frame.unwrap_or(MavFrame::MAV_FRAME_GLOBAL);
+                let target = self.global_to_ned(frame, c.x, c.y, c.z as f64, v)?;
+                let heading = p[3].is_finite().then(|| (p[3] as f64).to_radians());
+                if p[0] > 0.0 && p[0].is_finite() {
+                    v.set_speed_xy(p[0] as f64);
+                }
+                v.autopilot_mut().goto(target, heading, landed)?;
+                Ok(ACCEPTED)
+            }
+            178 => {
+                // DO_CHANGE_SPEED: p1 type (0/1 horizontal), p2 speed m/s
+                if p[0] as i32 > 1 {
+                    return Err(Refusal(format!(
+                        "Change speed: speed type {} not supported (0, 1)",
+                        p[0]
+                    )));
+                }
+                let speed = finite(p[1], "Speed")?;
+                if speed > 0.0 {
+                    let max = v.config().control.limits.speed_xy.max(speed).min(50.0);
+                    v.set_speed_xy(speed.min(max));
+                }
+                Ok(ACCEPTED)
+            }
+            115 => {
+                // CONDITION_YAW: p1 angle deg, p3 direction, p4 1 = relative
+                let angle = finite(p[0], "Yaw angle")?.to_radians();
+                let heading = if p[3] != 0.0 {
+                    let dir = if p[2] < 0.0 { -1.0 } else { 1.0 };
+                    estimate.heading() + dir * angle
+                } else {
+                    angle
+                };
+                v.autopilot_mut().set_heading(heading)?;
+                Ok(ACCEPTED)
+            }
+            179 => {
+                // DO_SET_HOME: p1 1 = here, else lat/lon/alt
+                let home = if p[0] == 1.0 {
+                    v.autopilot().frame().to_geo(&estimate.position)
+                } else {
+                    GeoPoint {
+                        lat_deg: c.x,
+                        lon_deg: c.y,
+                        alt_m: c.z as f64,
+                    }
+                };
+                v.autopilot_mut().set_home(home)?;
+                Ok(ACCEPTED)
+            }
+            512 => {
+                // REQUEST_MESSAGE
+                let id = finite(p[0], "Message id")? as u32;
+                match telemetry::build(id, v, self.unix_epoch_us) {
+                    Some(msg) => {
+                        self.send(link, sysid, &msg);
+                        Ok(ACCEPTED)
+                    }
+                    None => Err(Refusal(format!("Request message: id {id} not available"))),
+                }
+            }
+            520 => {
+                let msg = telemetry::autopilot_version(v);
+                self.send(link, sysid, &msg);
+                Ok(ACCEPTED)
+            }
+            519 => {
+                self.send(link, sysid, &telemetry::protocol_version());
+                Ok(ACCEPTED)
+            }
+            511 => {
+                // SET_MESSAGE_INTERVAL: p1 id, p2 µs (−1 stop, 0 default)
+                let id = finite(p[0], "Message id")? as u32;
+                let us = finite(p[1], "Interval")?;
+                if telemetry::build(id, v, self.unix_epoch_us).is_none() {
+                    return Err(Refusal(format!("Message interval: id {id} not available")));
+                }
+                let interval = if us < 0.0 {
+                    None
+                } else if us == 0.0 {
+                    default_interval(id).or(Some(1_000_000))
+                } else {
+                    Some(us as u64)
+                };
+                if let Some(l) = self.links.get_mut(&link) {
+                    l.schedule.set_interval(id, interval, now);
+                }
+                Ok(ACCEPTED)
+            }
+            510 => {
+                let id = finite(p[0], "Message id")? as u32;
+                let interval_us = if telemetry::build(id, v, self.unix_epoch_us).is_none() {
+                    -1
+                } else {
+                    self.links
+                        .get(&link)
+                        .and_then(|l| l.schedule.interval(id))
+                        .map_or(0, |us| us as i32)
+                };
+                let msg = MavMessage::MESSAGE_INTERVAL(MESSAGE_INTERVAL_DATA {
+                    interval_us,
+                    message_id: id as u16,
+                });
+                self.send(link, sysid, &msg);
+                Ok(ACCEPTED)
+            }
+            246 => {
+                // PREFLIGHT_REBOOT_SHUTDOWN: p1 1 = reboot the autopilot
+                match p[0] as i32 {
+                    0 => Ok(ACCEPTED),
+                    1 => {
+                        if v.autopilot().is_armed() {
+                            return Err(Refusal("Reboot: disarm first".into()));
+                        }
+                        self.reboot_requested = true;
+                        Ok(ACCEPTED)
+                    }
+                    _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
+                }
+            }
+            300 => Err(Refusal("Mission start: no mission loaded".into())),
+            _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
+        }
+    }
+
+    fn set_mode_numbers(
+        &mut self,
+        base_mode: u32,
+        custom_mode: u32,
+        v: &mut SimVehicle,
+    ) -> MavResult {
+        let sysid = v.autopilot().sysid();
+        if base_mode & MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as u32 == 0 {
+            self.status_text(
+                sysid,
+                Severity::Warning,
+                "Mode change: only custom modes are supported",
+            );
+            return MavResult::MAV_RESULT_DENIED;
+        }
+        let Some(mode) = mode_from_arducopter_number(custom_mode) else {
+            self.status_text(
+                sysid,
+                Severity::Warning,
+                &format!("Mode change: unknown mode {custom_mode}"),
+            );
+            return MavResult::MAV_RESULT_DENIED;
+        };
+        let (estimate, landed) = (v.estimate(), v.is_landed());
+        match v.autopilot_mut().set_mode(mode, &estimate, landed) {
+            Ok(()) => MavResult::MAV_RESULT_ACCEPTED,
+            Err(r) => {
+                self.status_text(sysid, Severity::Warning, &r.0);
+                MavResult::MAV_RESULT_DENIED
+            }
+        }
+    }
+
+    fn send_param(&mut self, link: LinkId, index: usize, v: &SimVehicle) {
+        let msg = param_value(index, v);
+        let sysid = v.autopilot().sysid();
+        self.send(link, sysid, &msg);
+    }
+
+    fn param_set(&mut self, p: &PARAM_SET_DATA, v: &mut SimVehicle) {
+        let sysid = v.autopilot().sysid();
+        let name = char_array_str(p.param_id.as_slice());
+        let Some(index) = crate::params::index_of_mav_name(&name) else {
+            self.status_text(
+                sysid,
+                Severity::Warning,
+                &format!("Param set: {name} not found"),
+            );
+            return;
+        };
+        let def = &PARAMS[index];
+        let value = p.param_value as f64 / def.mav_scale;
+        // A float32 round trip must not count as a change: keep the stored value if it matches.
+        let current = v.params().value(index);
+        let unchanged = (current * def.mav_scale) as f32 == p.param_value;
+        let result = if unchanged {
+            Ok(())
+        } else {
+            v.set_param(index, value)
+        };
+        if let Err(reason) = result {
+            self.status_text(
+                sysid,
+                Severity::Warning,
+                &format!("{name} {}: {reason}", p.param_value),
+            );
+        }
+        let msg = param_value(index, v);
+        self.broadcast(sysid, &msg);
+    }
+
+    /// NED target for a global position in `frame` (lat/lon in degrees, altitude in m).
+    fn global_to_ned(
+        &self,
+        frame: MavFrame,
+        lat: f64,
+        lon: f64,
+        alt: f64,
+        v: &SimVehicle,
+    ) -> Result<Vector3<f64>, Refusal> {
+        let ap = v.autopilot();
+        let home_alt = ap.home_geo().alt_m;
+        let amsl = match frame {
+            MavFrame::MAV_FRAME_GLOBAL | MavFrame::MAV_FRAME_GLOBAL_INT => alt,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
+            | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT => home_alt + alt,
+            other => {
+                return Err(Refusal(format!(
+                    "Global target: frame {other:?} not supported"
+                )));
+            }
+        };
+        let g = GeoPoint {
+            lat_deg: lat,
+            lon_deg: lon,
+            alt_m: amsl,
+        };
+        if !g.is_valid() {
+            return Err(Refusal("Global target: invalid location".into()));
+        }
+        // lat = lon = 0 means "keep the current horizontal position" (ArduPilot's convention).
+        let mut ned = ap.frame().to_ned(&g);
+        if lat == 0.0 && lon == 0.0 {
+            let here = v.estimate().position;
+            ned.x = here.x;
+            ned.y = here.y;
+        }
+        Ok(ned)
+    }
+
+    fn guided_mission_item(
+        &self,
+        frame: MavFrame,
+        lat: f64,
+        lon: f64,
+        alt: f64,
+        v: &mut SimVehicle,
+    ) -> Result<(), Refusal> {
+        if v.autopilot().mode() != FlightMode::Guided {
+            return Err(Refusal("Guided go-to: not in GUIDED".into()));
+        }
+        let target = self.global_to_ned(frame, lat, lon, alt, v)?;
+        let landed = v.is_landed();
+        v.autopilot_mut().goto(target, None, landed)
+    }
+
+    fn local_target(
+        &self,
+        t: &SET_POSITION_TARGET_LOCAL_NED_DATA,
+        v: &mut SimVehicle,
+    ) -> Result<(), Refusal> {
+        let estimate = v.estimate();
+        let heading_now = estimate.heading();
+        let pos = Vector3::new(t.x as f64, t.y as f64, t.z as f64);
+        let vel = Vector3::new(t.vx as f64, t.vy as f64, t.vz as f64);
+        let (pos, vel) = match t.coordinate_frame {
+            MavFrame::MAV_FRAME_LOCAL_NED => (pos, vel),
+            MavFrame::MAV_FRAME_LOCAL_OFFSET_NED => (estimate.position + pos, vel),
+            MavFrame::MAV_FRAME_BODY_NED | MavFrame::MAV_FRAME_BODY_OFFSET_NED => {
+                let r = Rotation3::from_axis_angle(&Vector3::z_axis(), heading_now);
+                (estimate.position + r * pos, r * vel)
+            }
+            other => {
+                return Err(Refusal(format!(
+                    "Position target: frame {other:?} not supported"
+                )));
+            }
+        };
+        self.apply_target(t.type_mask.bits(), pos, vel, t.yaw, t.yaw_rate, v)
+    }
+
+    fn global_target(
+        &self,
+        t: &SET_POSITION_TARGET_GLOBAL_INT_DATA,
+        v: &mut SimVehicle,
+    ) -> Result<(), Refusal> {
+        let mask = t.type_mask.bits();
+        let pos = if mask & 0x7 == 0 {
+            self.global_to_ned(
+                t.coordinate_frame,
+                t.lat_int as f64 * 1e-7,
+                t.lon_int as f64 * 1e-7,
+                t.alt as f64,
+                v,
+            )?
+        } else {
+            Vector3::zeros()
+        };
+        let vel = Vector3::new(t.vx as f64, t.vy as f64, t.vz as f64);
+        self.apply_target(mask, pos, vel, t.yaw, t.yaw_rate, v)
+    }
+
+    /// Applies a position/velocity target with ArduCopter's type-mask rules.
+    fn apply_target(
+        &self,
+        mask: u16,
+        pos: Vector3<f64>,
+        vel: Vector3<f64>,
+        yaw: f32,
+        yaw_rate: f32,
+        v: &mut SimVehicle,
+    ) -> Result<(), Refusal> {
+        let use_pos = match mask & 0x7 {
+            0 => true,
+            0x7 => false,
+            _ => {
+                return Err(Refusal(format!(
+                    "Position target: type mask {mask:#06x} ignores only part of the position"
+                )));
+            }
+        };
+        let use_vel = match mask & 0x38 {
+            0 => true,
+            0x38 => false,
+            _ => {
+                return Err(Refusal(format!(
+                    "Position target: type mask {mask:#06x} ignores only part of the velocity"
+                )));
+            }
+        };
+        if !use_pos && !use_vel {
+            return Err(Refusal(format!(
+                "Position target: type mask {mask:#06x} sets neither position nor velocity"
+            )));
+        }
+        let heading = (mask & 0x400 == 0).then_some(yaw as f64);
+        let rate = (mask & 0x800 == 0).then_some(yaw_rate as f64);
+        for x in [heading, rate].into_iter().flatten() {
+            if !x.is_finite() {
+                return Err(Refusal("Position target: yaw is not a number".into()));
+            }
+        }
+        let (now, landed) = (v.time(), v.is_landed());
+        let ap = v.autopilot_mut();
+        match (use_pos, use_vel) {
+            (true, false) => ap.goto(pos, heading, landed),
+            (false, true) => {
+                let yaw = heading
+                    .map(YawTarget::Heading)
+                    .or(rate.map(YawTarget::Rate));
+                ap.fly_velocity(vel, yaw, now, landed)
+            }
+            _ => ap.fly_position_velocity(pos, vel, heading, landed),
+        }
+    }
+}
+
+fn param_value(index: usize, v: &SimVehicle) -> MavMessage {
+    let def = &PARAMS[index];
+    MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+        param_value: (v.params().value(index) * def.mav_scale) as f32,
+        param_count: PARAMS.len() as u16,
+        param_index: index as u16,
+        param_id: def.mav_name.into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    })
+}
+
+fn char_array_str(bytes: &[u8]) -> String {
+    let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
+    String::from_utf8_lossy(&bytes[..end]).into_owned()
+}

@@ -1,0 +1,138 @@
+//! Telemetry scheduling per link: which messages, how often, when next. Rates follow
+//! SET_MESSAGE_INTERVAL and ArduPilot's REQUEST_DATA_STREAM groups.
+
+use crate::sim::SimTime;
+
+pub const HEARTBEAT: u32 = 0;
+pub const SYS_STATUS: u32 = 1;
+pub const SYSTEM_TIME: u32 = 2;
+pub const GPS_RAW_INT: u32 = 24;
+pub const ATTITUDE: u32 = 30;
+pub const ATTITUDE_QUATERNION: u32 = 31;
+pub const LOCAL_POSITION_NED: u32 = 32;
+pub const GLOBAL_POSITION_INT: u32 = 33;
+pub const SERVO_OUTPUT_RAW: u32 = 36;
+pub const VFR_HUD: u32 = 74;
+pub const POSITION_TARGET_LOCAL_NED: u32 = 85;
+pub const BATTERY_STATUS: u32 = 147;
+pub const AUTOPILOT_VERSION: u32 = 148;
+pub const HOME_POSITION: u32 = 242;
+pub const EXTENDED_SYS_STATE: u32 = 245;
+pub const PROTOCOL_VERSION: u32 = 300;
+
+/// Streamed by default (µs between messages): scripts need not ask.
+pub const DEFAULT_INTERVALS: &[(u32, u64)] = &[
+    (HEARTBEAT, 1_000_000),
+    (SYS_STATUS, 1_000_000),
+    (SYSTEM_TIME, 1_000_000),
+    (GPS_RAW_INT, 500_000),
+    (ATTITUDE, 100_000),
+    (ATTITUDE_QUATERNION, 100_000),
+    (LOCAL_POSITION_NED, 100_000),
+    (GLOBAL_POSITION_INT, 100_000),
+    (SERVO_OUTPUT_RAW, 250_000),
+    (VFR_HUD, 250_000),
+    (POSITION_TARGET_LOCAL_NED, 250_000),
+    (BATTERY_STATUS, 1_000_000),
+    (HOME_POSITION, 2_000_000),
+    (EXTENDED_SYS_STATE, 1_000_000),
+];
+
+/// Messages in each of ArduPilot's stream groups (MAV_DATA_STREAM_*) that this vehicle sends.
+pub fn stream_group(id: u8) -> &'static [u32] {
+    match id {
+        2 => &[
+            SYS_STATUS,
+            GPS_RAW_INT,
+            BATTERY_STATUS,
+            EXTENDED_SYS_STATE,
+            POSITION_TARGET_LOCAL_NED,
+        ],
+        3 => &[SERVO_OUTPUT_RAW],
+        6 => &[GLOBAL_POSITION_INT, LOCAL_POSITION_NED],
+        10 => &[ATTITUDE, ATTITUDE_QUATERNION],
+        11 => &[VFR_HUD],
+        12 => &[SYSTEM_TIME, HOME_POSITION],
+        _ => &[],
+    }
+}
+
+/// All stream groups' messages (MAV_DATA_STREAM_ALL).
+pub const ALL_GROUPS: [u8; 6] = [2, 3, 6, 10, 11, 12];
+
+/// Shortest interval a link may ask for, µs (1 kHz).
+const MIN_INTERVAL_US: u64 = 1_000;
+
+#[derive(Clone, Debug)]
+pub struct Schedule {
+    /// (message id, interval µs, next due).
+    entries: Vec<(u32, u64, SimTime)>,
+}
+
+impl Default for Schedule {
+    fn default() -> Self {
+        Self {
+            entries: DEFAULT_INTERVALS
+                .iter()
+                .map(|&(id, us)| (id, us, SimTime::ZERO))
+                .collect(),
+        }
+    }
+}
+
+pub fn default_interval(id: u32) -> Option<u64> {
+    DEFAULT_INTERVALS
+        .iter()
+        .find(|(m, _)| *m == id)
+        .map(|(_, us)| *us)
+}
+
+impl Schedule {
+    /// Sets a message's interval: Some(µs), or None to stop it.
+    pub fn set_interval(&mut self, id: u32, interval: Option<u64>, now: SimTime) {
+        self.entries.retain(|(m, _, _)| *m != id);
+        if let Some(us) = interval {
+            self.entries.push((id, us.max(MIN_INTERVAL_US), now));
+        }
+    }
+
+    /// Current interval of `id`, µs (None: not streamed).
+    pub fn interval(&self, id: u32) -> Option<u64> {
+        self.entries
+            .iter()
+            .find(|(m, _, _)| *m == id)
+            .map(|(_, us, _)| *us)
+    }
+
+    /// Messages due at `now`; each is rescheduled.
+    pub fn due(&mut self, now: SimTime) -> Vec<u32> {
+        let mut out = Vec::new();
+        for (id, us, next) in &mut self.entries {
+            if now >= *next {
+                out.push(*id);
+                // Catch up without a burst after a pause.
+                let mut n = next.after_micros(*us);
+                if n <= now {
+                    n = now.after_micros(*us);
+                }
+                *next = n;
+            }
+        }
+        out
+    }
+
+    /// REQUEST_DATA_STREAM: `rate_hz` 0 or `start` false stops the group.
+    pub fn request_stream(&mut self, group: u8, rate_hz: u16, start: bool, now: SimTime) {
+        let groups: &[u8] = if group == 0 {
+            &ALL_GROUPS
+        } else {
+            std::slice::from_ref(&group)
+        };
+        for g in groups {
+            for &id in stream_group(*g) {
+                let interval = (start && rate_hz > 0).then(|| 1_000_000 / rate_hz as u64);
+                self.set_interval(id, interval, now);
+            }
+        }
+    }
+}

@@ -1,0 +1,373 @@
+//! Builds the telemetry messages from the vehicle's state (wire units: mm, cm/s, cdeg, e7).
+
+use mavlink::dialects::common::*;
+
+use super::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
+use super::streams as id;
+use crate::control::{Setpoint, heading_of};
+use crate::sim::SimVehicle;
+use crate::vehicle::{FlightMode, GuidedTarget};
+
+fn time_boot_ms(v: &SimVehicle) -> u32 {
+    (v.time().as_micros() / 1000) as u32
+}
+
+fn e7(deg: f64) -> i32 {
+    (deg * 1e7).round() as i32
+}
+
+fn cdeg_heading(rad: f64) -> u16 {
+    (rad.to_degrees().rem_euclid(360.0) * 100.0).round() as u16 % 36000
+}
+
+pub fn heartbeat(v: &SimVehicle) -> MavMessage {
+    let ap = v.autopilot();
+    let mut base = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+        | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
+    if ap.mode().controls_position() {
+        base |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED;
+    }
+    if ap.mode() == FlightMode::Auto {
+        base |= MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
+    }
+    if ap.is_armed() {
+        base |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
+    }
+    let status = if ap.is_armed() {
+        MavState::MAV_STATE_ACTIVE
+    } else {
+        MavState::MAV_STATE_STANDBY
+    };
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: arducopter_mode_number(ap.mode()),
+        mavtype: MavType::MAV_TYPE_QUADROTOR,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+        base_mode: base,
+        system_status: status,
+        mavlink_version: 3,
+    })
+}
+
+/// Sensors this vehicle has, all present, enabled and healthy (a simulation has no faults yet).
+fn sensor_bits() -> MavSysStatusSensor {
+    const GYRO: u32 = 1;
+    const ACCEL: u32 = 2;
+    const MAG: u32 = 4;
+    const BARO: u32 = 8;
+    const GPS: u32 = 32;
+    const RATE_CONTROL: u32 = 1024;
+    const ATTITUDE: u32 = 2048;
+    const YAW: u32 = 4096;
+    const Z: u32 = 8192;
+    const XY: u32 = 16384;
+    const MOTORS: u32 = 32768;
+    const AHRS: u32 = 2_097_152;
+    const BATTERY: u32 = 33_554_432;
+    const PREARM_CHECK: u32 = 268_435_456;
+    MavSysStatusSensor::from_bits_truncate(
+        GYRO | ACCEL
+            | MAG
+            | BARO
+            | GPS
+            | RATE_CONTROL
+            | ATTITUDE
+            | YAW
+            | Z
+            | XY
+            | MOTORS
+            | AHRS
+            | BATTERY
+            | PREARM_CHECK,
+    )
+}
+
+pub fn autopilot_version(v: &SimVehicle) -> MavMessage {
+    let caps = MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MAVLINK2
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_FLOAT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_LOCAL_NED
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT;
+    #[allow(deprecated)]
+    let caps = caps | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_PARAM_FLOAT;
+    MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
+        capabilities: caps,
+        uid: 0x4644_5349_544c_0000 | v.autopilot().sysid() as u64,
+        flight_sw_version: FLIGHT_SW_VERSION,
+        middleware_sw_version: 0,
+        os_sw_version: 0,
+        board_version: 0,
+        vendor_id: 0,
+        product_id: 0,
+        flight_custom_version: *b"fdsitl01",
+        middleware_custom_version: [0; 8],
+        os_custom_version: [0; 8],
+        uid2: [0; 18],
+    })
+}
+
+/// QGroundControl still asks for it (MAV_CMD_REQUEST_PROTOCOL_VERSION), though it is deprecated.
+#[allow(deprecated)]
+pub fn protocol_version() -> MavMessage {
+    MavMessage::PROTOCOL_VERSION(PROTOCOL_VERSION_DATA {
+        version: 200,
+        min_version: 100,
+        max_version: 200,
+        spec_version_hash: [0; 8],
+        library_version_hash: [0; 8],
+    })
+}
+
+/// The message with id `msg_id`, if this vehicle can send it. `unix_us` is the wall-clock epoch
+/// at simulated time zero (SYSTEM_TIME).
+pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
+    let e = v.estimate();
+    let ap = v.autopilot();
+    let frame = ap.frame();
+    let geo = frame.to_geo(&e.position);
+    let home = ap.home();
+    let (roll, pitch, yaw) = e.attitude.euler_angles();
+    let t = time_boot_ms(v);
+    Some(match msg_id {
+        id::HEARTBEAT => heartbeat(v),
+        id::SYS_STATUS => {
+            let b = v.battery();
+            MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+                onboard_control_sensors_present: sensor_bits(),
+                onboard_control_sensors_enabled: sensor_bits(),
+                onboard_control_sensors_health: sensor_bits(),
+                load: 100,
+                voltage_battery: (b.voltage_v * 1000.0) as u16,
+                current_battery: (b.current_a * 100.0).min(32767.0) as i16,
+                battery_remaining: b.remaining_pct.round() as i8,
+                drop_rate_comm: 0,
+                errors_comm: 0,
+                errors_count1: 0,
+                errors_count2: 0,
+                errors_count3: 0,
+                errors_count4: 0,
+                onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
+                onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
+                onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
+            })
+        }
+        id::SYSTEM_TIME => MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
+            time_unix_usec: unix_us + v.time().as_micros(),
+            time_boot_ms: t,
+        }),
+        id::GPS_RAW_INT => {
+            let speed = e.velocity.xy().norm();
+            MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+                time_usec: v.time().as_micros(),
+                lat: e7(geo.lat_deg),
+                lon: e7(geo.lon_deg),
+                alt: (geo.alt_m * 1000.0).round() as i32,
+                eph: 121,
+                epv: 200,
+                vel: (speed * 100.0).round() as u16,
+                cog: if speed > 0.2 {
+                    cdeg_heading(e.velocity.y.atan2(e.velocity.x))
+                } else {
+                    0
+                },
+                fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+                satellites_visible: 12,
+                alt_ellipsoid: (geo.alt_m * 1000.0).round() as i32,
+                h_acc: 300,
+                v_acc: 500,
+                vel_acc: 100,
+                hdg_acc: 0,
+                yaw: 0,
+            })
+        }
+        id::ATTITUDE => MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: t,
+            roll: roll as f32,
+            pitch: pitch as f32,
+            yaw: yaw as f32,
+            rollspeed: e.rate.x as f32,
+            pitchspeed: e.rate.y as f32,
+            yawspeed: e.rate.z as f32,
+        }),
+        id::ATTITUDE_QUATERNION => {
+            let q = e.attitude.quaternion();
+            MavMessage::ATTITUDE_QUATERNION(ATTITUDE_QUATERNION_DATA {
+                time_boot_ms: t,
+                q1: q.w as f32,
+                q2: q.i as f32,
+                q3: q.j as f32,
+                q4: q.k as f32,
+                rollspeed: e.rate.x as f32,
+                pitchspeed: e.rate.y as f32,
+                yawspeed: e.rate.z as f32,
+                repr_offset_q: [0.0; 4],
+            })
+        }
+        id::LOCAL_POSITION_NED => MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
+            time_boot_ms: t,
+            x: e.position.x as f32,
+            y: e.position.y as f32,
+            z: e.position.z as f32,
+            vx: e.velocity.x as f32,
+            vy: e.velocity.y as f32,
+            vz: e.velocity.z as f32,
+        }),
+        id::GLOBAL_POSITION_INT => MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+            time_boot_ms: t,
+            lat: e7(geo.lat_deg),
+            lon: e7(geo.lon_deg),
+            alt: (geo.alt_m * 1000.0).round() as i32,
+            relative_alt: ((home.z - e.position.z) * 1000.0).round() as i32,
+            vx: (e.velocity.x * 100.0).round() as i16,
+            vy: (e.velocity.y * 100.0).round() as i16,
+            vz: (e.velocity.z * 100.0).round() as i16,
+            hdg: cdeg_heading(heading_of(&e.attitude)),
+        }),
+        id::SERVO_OUTPUT_RAW => {
+            let w = v.world().plant().state().rotor_speed;
+            let wmax = v.config().airframe.omega_max;
+            let pwm = |i: usize| {
+                if v.world().is_armed() {
+                    (1000.0 + 1000.0 * (w[i] / wmax).clamp(0.0, 1.0)).round() as u16
+                } else {
+                    1000
+                }
+            };
+            MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
+                time_usec: v.time().as_micros() as u32,
+                servo1_raw: pwm(0),
+                servo2_raw: pwm(1),
+                servo3_raw: pwm(2),
+                servo4_raw: pwm(3),
+                ..Default::default()
+            })
+        }
+        id::VFR_HUD => {
+            let air = e.velocity - v.config().environment.wind_ned;
+            let thrust_max = 4.0
+                * v.config().airframe.thrust_coefficient
+                * v.config().airframe.omega_max.powi(2);
+            let thrust = v
+                .world()
+                .control_output()
+                .map_or(0.0, |o| o.allocation.thrust);
+            MavMessage::VFR_HUD(VFR_HUD_DATA {
+                airspeed: air.norm() as f32,
+                groundspeed: e.velocity.xy().norm() as f32,
+                alt: geo.alt_m as f32,
+                climb: -e.velocity.z as f32,
+                heading: (cdeg_heading(heading_of(&e.attitude)) / 100) as i16,
+                throttle: (100.0 * thrust / thrust_max).round().clamp(0.0, 100.0) as u16,
+            })
+        }
+        id::POSITION_TARGET_LOCAL_NED => {
+            let (p, vel, yaw_t, mask) = match v.world().setpoint() {
+                Setpoint::Position {
+                    position, velocity, ..
+                } => (
+                    *position,
+                    *velocity,
+                    0.0,
+                    if velocity.norm() == 0.0 {
+                        0x0DF8u16
+                    } else {
+                        0x0DC0
+                    },
+                ),
+                Setpoint::Velocity { velocity, .. } => {
+                    (nalgebra::Vector3::zeros(), *velocity, 0.0, 0x0DC7)
+                }
+                Setpoint::HorizontalClimb {
+                    north_east,
+                    climb_rate,
+                    ..
+                } => (
+                    nalgebra::Vector3::new(north_east.x, north_east.y, 0.0),
+                    nalgebra::Vector3::new(0.0, 0.0, -climb_rate),
+                    0.0,
+                    0x0DDC,
+                ),
+                _ => (
+                    nalgebra::Vector3::zeros(),
+                    nalgebra::Vector3::zeros(),
+                    0.0,
+                    0x0FFF,
+                ),
+            };
+            let heading = match ap.guided_target() {
+                GuidedTarget::Position { heading, .. }
+                | GuidedTarget::PositionVelocity { heading, .. } => heading,
+                GuidedTarget::Velocity { .. } => yaw_t,
+            };
+            MavMessage::POSITION_TARGET_LOCAL_NED(POSITION_TARGET_LOCAL_NED_DATA {
+                time_boot_ms: t,
+                x: p.x as f32,
+                y: p.y as f32,
+                z: p.z as f32,
+                vx: vel.x as f32,
+                vy: vel.y as f32,
+                vz: vel.z as f32,
+                afx: 0.0,
+                afy: 0.0,
+                afz: 0.0,
+                yaw: heading as f32,
+                yaw_rate: 0.0,
+                type_mask: PositionTargetTypemask::from_bits_truncate(mask),
+                coordinate_frame: MavFrame::MAV_FRAME_LOCAL_NED,
+            })
+        }
+        id::BATTERY_STATUS => {
+            let b = v.battery();
+            let mut voltages = [u16::MAX; 10];
+            voltages[0] = (b.voltage_v * 1000.0) as u16;
+            MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+                current_consumed: b.consumed_mah.round() as i32,
+                energy_consumed: -1,
+                temperature: i16::MAX,
+                voltages,
+                current_battery: (b.current_a * 100.0).min(32767.0) as i16,
+                id: 0,
+                battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
+                mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
+                battery_remaining: b.remaining_pct.round() as i8,
+                time_remaining: 0,
+                charge_state: MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
+                voltages_ext: [0; 4],
+                mode: MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
+                fault_bitmask: MavBatteryFault::empty(),
+            })
+        }
+        id::HOME_POSITION => {
+            let h = ap.home_geo();
+            MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+                latitude: e7(h.lat_deg),
+                longitude: e7(h.lon_deg),
+                altitude: (h.alt_m * 1000.0).round() as i32,
+                x: home.x as f32,
+                y: home.y as f32,
+                z: home.z as f32,
+                q: [1.0, 0.0, 0.0, 0.0],
+                approach_x: 0.0,
+                approach_y: 0.0,
+                approach_z: 0.0,
+                time_usec: v.time().as_micros(),
+            })
+        }
+        id::EXTENDED_SYS_STATE => {
+            let landed_state = if v.is_landed() {
+                MavLandedState::MAV_LANDED_STATE_ON_GROUND
+            } else if matches!(ap.mode(), FlightMode::Land) {
+                MavLandedState::MAV_LANDED_STATE_LANDING
+            } else {
+                MavLandedState::MAV_LANDED_STATE_IN_AIR
+            };
+            MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+                vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
+                landed_state,
+            })
+        }
+        id::AUTOPILOT_VERSION => autopilot_version(v),
+        id::PROTOCOL_VERSION => protocol_version(),
+        _ => return None,
+    })
+}

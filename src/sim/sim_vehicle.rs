@@ -1,0 +1,202 @@
+//! One complete simulated vehicle as the outside world sees it: physics and controller (the
+//! world), the autopilot's modes, the parameter set and a battery. The MAVLink layer talks to
+//! this and to nothing below it. Sans-IO: persistence is a request the caller carries out.
+
+use std::path::PathBuf;
+
+use nalgebra::Vector3;
+
+use super::clock::SimTime;
+use super::world::World;
+use crate::control::Estimate;
+use crate::dynamics::BodyState;
+use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
+use crate::vehicle::{Autopilot, GeoPoint};
+
+/// Air density for the battery's induced-power estimate, kg/m³.
+const AIR_DENSITY: f64 = 1.225;
+/// Rotor disc radius for the same estimate (15-inch propellers), m.
+const ROTOR_RADIUS: f64 = 0.19;
+
+/// Battery state (a simple coulomb counter).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Battery {
+    pub consumed_mah: f64,
+    pub current_a: f64,
+    pub voltage_v: f64,
+    /// 0..=100.
+    pub remaining_pct: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct SimVehicle {
+    files: Vec<PathBuf>,
+    base: ParamSet,
+    params: ParamSet,
+    config: VehicleConfig,
+    world: World,
+    autopilot: Autopilot,
+    origin: GeoPoint,
+    heading: f64,
+    battery: Battery,
+    /// Where changed parameters persist (None: nowhere).
+    state_file: Option<PathBuf>,
+    params_dirty: bool,
+}
+
+impl SimVehicle {
+    /// A vehicle at rest at `origin` (home), facing `heading` (rad). `files` are the parameter
+    /// files (base first); `state_overlay` a persisted overlay read after them, if present.
+    pub fn new(
+        files: Vec<PathBuf>,
+        state_file: Option<PathBuf>,
+        origin: GeoPoint,
+        heading: f64,
+    ) -> Result<Self, ParamError> {
+        let base = ParamSet::load(&files)?;
+        let mut all = files.clone();
+        if let Some(f) = &state_file
+            && f.exists()
+        {
+            all.push(f.clone());
+        }
+        let params = ParamSet::load(&all)?;
+        let config = VehicleConfig::from_params(&params)?;
+        let world = World::new(config, BodyState::at_rest(Vector3::zeros(), heading));
+        let autopilot = Autopilot::new(&config, origin, heading);
+        let battery = Battery {
+            consumed_mah: 0.0,
+            current_a: 0.0,
+            voltage_v: config.battery.voltage_full,
+            remaining_pct: 100.0,
+        };
+        Ok(Self {
+            files,
+            base,
+            params,
+            config,
+            world,
+            autopilot,
+            origin,
+            heading,
+            battery,
+            state_file,
+            params_dirty: false,
+        })
+    }
+
+    /// The same vehicle switched off and on again: parameters re-read, on the ground at home.
+    pub fn rebooted(&self) -> Result<Self, ParamError> {
+        Self::new(
+            self.files.clone(),
+            self.state_file.clone(),
+            self.origin,
+            self.heading,
+        )
+    }
+
+    pub fn time(&self) -> SimTime {
+        self.world.time()
+    }
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+    pub fn autopilot(&self) -> &Autopilot {
+        &self.autopilot
+    }
+    pub fn autopilot_mut(&mut self) -> &mut Autopilot {
+        &mut self.autopilot
+    }
+    pub fn config(&self) -> &VehicleConfig {
+        &self.config
+    }
+    pub fn params(&self) -> &ParamSet {
+        &self.params
+    }
+    pub fn battery(&self) -> &Battery {
+        &self.battery
+    }
+    pub fn estimate(&self) -> Estimate {
+        self.world.estimate()
+    }
+    pub fn is_landed(&self) -> bool {
+        self.world.is_landed()
+    }
+
+    /// Sets parameter `index` (registry order) to `value` (file units). On success the
+    /// configuration takes effect at once and the change is queued for persistence.
+    pub fn set_param(&mut self, index: usize, value: f64) -> Result<(), String> {
+        let origin = self
+            .state_file
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("<mavlink>"));
+        let mut next = self.params.clone();
+        next.set(index, value, &origin)?;
+        let config = VehicleConfig::from_params(&next).map_err(|e| match e {
+            ParamError::Invalid { key, reason, .. } => format!("{key}: {reason}"),
+            other => other.to_string(),
+        })?;
+        self.params = next;
+        self.config = config;
+        self.world.apply_config(config);
+        self.autopilot.set_config(&config);
+        self.params_dirty = true;
+        Ok(())
+    }
+
+    /// The overlay to persist, if parameters changed since the last call.
+    pub fn take_param_overlay(&mut self) -> Option<(PathBuf, String)> {
+        if !std::mem::take(&mut self.params_dirty) {
+            return None;
+        }
+        let file = self.state_file.clone()?;
+        Some((file, self.params.overlay_against(&self.base)))
+    }
+
+    pub fn param_count(&self) -> usize {
+        PARAMS.len()
+    }
+
+    /// Limits horizontal speed (DO_CHANGE_SPEED), m/s.
+    pub fn set_speed_xy(&mut self, speed: f64) {
+        self.world.set_speed_xy(speed);
+    }
+
+    /// One physics step with the autopilot in the loop.
+    pub fn step(&mut self) {
+        let estimate = self.world.estimate();
+        let landed = self.world.is_landed();
+        let setpoint = self.autopilot.update(self.world.time(), &estimate, landed);
+        self.world.set_setpoint(setpoint);
+        match (self.autopilot.is_armed(), self.world.is_armed()) {
+            (true, false) => self.world.arm(),
+            (false, true) => self.world.disarm(),
+            _ => {}
+        }
+        self.world.step();
+        self.drain_battery();
+    }
+
+    fn drain_battery(&mut self) {
+        let s = self.world.plant().state();
+        let af = self.world.plant().airframe();
+        let area = std::f64::consts::PI * ROTOR_RADIUS * ROTOR_RADIUS;
+        let induced: f64 = s
+            .rotor_speed
+            .iter()
+            .map(|w| (af.thrust_coefficient * w * w).powf(1.5))
+            .sum::<f64>()
+            / (2.0 * AIR_DENSITY * area).sqrt();
+        let b = &self.config.battery;
+        let power = induced / b.efficiency;
+        let voltage = b.voltage_empty
+            + (b.voltage_full - b.voltage_empty) * self.battery.remaining_pct / 100.0;
+        let current = power / voltage.max(1e-3);
+        let dt_h = self.config.sim.step_us as f64 * 1e-6 / 3600.0;
+        self.battery.consumed_mah += current * dt_h * 1000.0;
+        self.battery.current_a = current;
+        self.battery.voltage_v = voltage;
+        self.battery.remaining_pct =
+            (100.0 * (1.0 - self.battery.consumed_mah / b.capacity_mah)).clamp(0.0, 100.0);
+    }
+}

@@ -1,0 +1,569 @@
+//! The autopilot above the controller: arming, flight modes, guided targets, take-off, land,
+//! RTL, brake and auto-disarm, with ArduCopter's behaviour. Sans-IO and deterministic: time is
+//! passed in, the result is a setpoint, and what an operator should hear is queued as events.
+
+use nalgebra::{Vector2, Vector3};
+
+use super::geo::{GeoPoint, LocalFrame};
+use super::mode::FlightMode;
+use crate::control::{Estimate, Setpoint, YawTarget};
+use crate::params::{AutopilotConfig, LandingConfig, VehicleConfig};
+use crate::sim::SimTime;
+
+/// Why a request was refused, in words an operator understands.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Refusal(pub String);
+
+impl Refusal {
+    fn new(s: impl Into<String>) -> Self {
+        Self(s.into())
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    Critical,
+    Error,
+    Warning,
+    Notice,
+    Info,
+}
+
+/// Something an operator should see (sent as STATUSTEXT).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Event {
+    pub severity: Severity,
+    pub text: String,
+}
+
+/// What GUIDED is flying to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GuidedTarget {
+    /// Hold or go to a point; heading None keeps the current heading target.
+    Position {
+        position: Vector3<f64>,
+        heading: f64,
+    },
+    /// Fly a velocity (refreshed by the GCS), with a position feed-forward target if given.
+    Velocity {
+        velocity: Vector3<f64>,
+        yaw: YawTarget,
+        received: SimTime,
+    },
+    /// Position with a velocity feed-forward.
+    PositionVelocity {
+        position: Vector3<f64>,
+        velocity: Vector3<f64>,
+        heading: f64,
+    },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum RtlPhase {
+    Climb { altitude_down: f64 },
+    Return { altitude_down: f64 },
+    Land,
+}
+
+/// Horizontal speed below which BRAKE turns into a position hold, m/s.
+const BRAKE_STOP_SPEED: f64 = 0.3;
+/// Horizontal distance at which RTL's return leg counts as arrived, m.
+const RTL_ARRIVAL_M: f64 = 1.0;
+
+#[derive(Clone, Debug)]
+pub struct Autopilot {
+    config: AutopilotConfig,
+    landing: LandingConfig,
+    speed_down: f64,
+    mode: FlightMode,
+    armed: bool,
+    /// The local frame's origin: where the vehicle was switched on.
+    frame: LocalFrame,
+    /// Home (where RTL returns), local NED.
+    home: Vector3<f64>,
+    guided: GuidedTarget,
+    /// Position and heading a hold mode keeps (LOITER, BRAKE after stopping, LAND's x-y).
+    hold: Vector3<f64>,
+    heading: f64,
+    braking: bool,
+    rtl: RtlPhase,
+    takeoff_pending: bool,
+    landed_since: Option<SimTime>,
+    was_landed: bool,
+    events: Vec<Event>,
+}
+
+/// Events kept at most (a slow reader must not make the queue grow without bound).
+const MAX_EVENTS: usize = 64;
+
+impl Autopilot {
+    /// A disarmed vehicle in STABILIZE at `origin` (home) with heading `heading` (rad).
+    pub fn new(config: &VehicleConfig, origin: GeoPoint, heading: f64) -> Self {
+        Self {
+            config: config.autopilot,
+            landing: config.landing,
+            speed_down: config.control.limits.speed_down,
+            mode: FlightMode::Stabilize,
+            armed: false,
+            frame: LocalFrame { origin },
+            home: Vector3::zeros(),
+            guided: GuidedTarget::Position {
+                position: Vector3::zeros(),
+                heading,
+            },
+            hold: Vector3::zeros(),
+            heading,
+            braking: false,
+            rtl: RtlPhase::Land,
+            takeoff_pending: false,
+            landed_since: None,
+            was_landed: true,
+            events: Vec::new(),
+        }
+    }
+
+    /// New parameters (set live).
+    pub fn set_config(&mut self, config: &VehicleConfig) {
+        self.config = config.autopilot;
+        self.landing = config.landing;
+        self.speed_down = config.control.limits.speed_down;
+    }
+
+    pub fn mode(&self) -> FlightMode {
+        self.mode
+    }
+    pub fn is_armed(&self) -> bool {
+        self.armed
+    }
+    pub fn frame(&self) -> &LocalFrame {
+        &self.frame
+    }
+    /// Home in local NED.
+    pub fn home(&self) -> Vector3<f64> {
+        self.home
+    }
+    pub fn home_geo(&self) -> GeoPoint {
+        self.frame.to_geo(&self.home)
+    }
+    pub fn guided_target(&self) -> GuidedTarget {
+        self.guided
+    }
+    pub fn sysid(&self) -> u8 {
+        self.config.sysid
+    }
+
+    /// Events since the last call.
+    pub fn take_events(&mut self) -> Vec<Event> {
+        std::mem::take(&mut self.events)
+    }
+
+    fn say(&mut self, severity: Severity, text: impl Into<String>) {
+        if self.events.len() < MAX_EVENTS {
+            self.events.push(Event {
+                severity,
+                text: text.into(),
+            });
+        }
+    }
+
+    /// Switches mode. Entering a mode starts from where the vehicle is.
+    pub fn set_mode(
+        &mut self,
+        mode: FlightMode,
+        estimate: &Estimate,
+        landed: bool,
+    ) -> Result<(), Refusal> {
+        if mode == FlightMode::Auto {
+            return Err(Refusal::new("AUTO: no mission loaded"));
+        }
+        if mode == self.mode {
+            return Ok(());
+        }
+        let here = estimate.position;
+        self.heading = estimate.heading();
+        self.hold = here;
+        self.braking = false;
+        match mode {
+            FlightMode::Guided => {
+                self.guided = GuidedTarget::Position {
+                    position: here,
+                    heading: self.heading,
+                };
+            }
+            FlightMode::Brake => self.braking = true,
+            FlightMode::Rtl => {
+                let altitude_down = (self.home.z - self.config.rtl_alt).min(here.z);
+                self.rtl = if landed {
+                    RtlPhase::Land
+                } else {
+                    RtlPhase::Climb { altitude_down }
+                };
+            }
+            _ => {}
+        }
+        self.takeoff_pending = false;
+        self.mode = mode;
+        self.say(Severity::Info, format!("Mode {}", mode.name()));
+        Ok(())
+    }
+
+    /// Arms the motors. `force` skips the pre-arm checks (ArduPilot's magic 2989).
+    pub fn arm(&mut self, force: bool, landed: bool) -> Result<(), Refusal> {
+        if self.armed {
+            return Ok(());
+        }
+        if !force {
+            if !self.mode.armable() {
+                return Err(Refusal::new(format!(
+                    "Arm: Mode {} not armable",
+                    self.mode.name()
+                )));
+            }
+            if !landed {
+                return Err(Refusal::new("Arm: vehicle is not on the ground"));
+            }
+        }
+        self.armed = true;
+        self.landed_since = None;
+        self.say(Severity::Info, "Arming motors");
+        Ok(())
+    }
+
+    /// Disarms. In flight only with `force` (ArduPilot's magic 21196).
+    pub fn disarm(&mut self, force: bool, landed: bool) -> Result<(), Refusal> {
+        if !self.armed {
+            return Ok(());
+        }
+        if !landed && !force {
+            return Err(Refusal::new(
+                "Disarm: vehicle is flying (use force to disarm in flight)",
+            ));
+        }
+        self.armed = false;
+        self.takeoff_pending = false;
+        self.say(Severity::Info, "Disarming motors");
+        Ok(())
+    }
+
+    /// GUIDED take-off to `altitude` m above home.
+    pub fn takeoff(
+        &mut self,
+        altitude: f64,
+        estimate: &Estimate,
+        landed: bool,
+    ) -> Result<(), Refusal> {
+        if self.mode != FlightMode::Guided {
+            return Err(Refusal::new(format!(
+                "Takeoff: not in GUIDED (mode {})",
+                self.mode.name()
+            )));
+        }
+        if !self.armed {
+            return Err(Refusal::new("Takeoff: motors not armed"));
+        }
+        if !landed {
+            return Err(Refusal::new("Takeoff: already flying"));
+        }
+        let altitude = if altitude > 0.0 {
+            altitude
+        } else {
+            self.config.takeoff_alt
+        };
+        if !(altitude.is_finite() && altitude > 0.0 && altitude <= 1000.0) {
+            return Err(Refusal::new(format!(
+                "Takeoff: altitude {altitude} m out of range (0, 1000]"
+            )));
+        }
+        let mut target = estimate.position;
+        target.z = self.home.z - altitude;
+        self.guided = GuidedTarget::Position {
+            position: target,
+            heading: estimate.heading(),
+        };
+        self.takeoff_pending = true;
+        self.say(Severity::Info, format!("Takeoff to {altitude:.1} m"));
+        Ok(())
+    }
+
+    fn require_guided(&self, what: &str) -> Result<(), Refusal> {
+        if self.mode == FlightMode::Guided {
+            Ok(())
+        } else {
+            Err(Refusal::new(format!(
+                "{what}: not in GUIDED (mode {})",
+                self.mode.name()
+            )))
+        }
+    }
+
+    fn require_airborne(&self, what: &str, landed: bool) -> Result<(), Refusal> {
+        if landed && !self.takeoff_pending {
+            Err(Refusal::new(format!(
+                "{what}: vehicle is on the ground (take off first)"
+            )))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// GUIDED: go to a local NED point; `heading` None keeps the current heading target.
+    pub fn goto(
+        &mut self,
+        position: Vector3<f64>,
+        heading: Option<f64>,
+        landed: bool,
+    ) -> Result<(), Refusal> {
+        self.require_guided("Guided target")?;
+        self.require_airborne("Guided target", landed)?;
+        check_finite(&position)?;
+        let heading = heading.unwrap_or(self.current_heading_target());
+        self.guided = GuidedTarget::Position { position, heading };
+        Ok(())
+    }
+
+    /// GUIDED: fly a velocity until it is not refreshed for the velocity timeout.
+    pub fn fly_velocity(
+        &mut self,
+        velocity: Vector3<f64>,
+        yaw: Option<YawTarget>,
+        now: SimTime,
+        landed: bool,
+    ) -> Result<(), Refusal> {
+        self.require_guided("Guided velocity")?;
+        self.require_airborne("Guided velocity", landed)?;
+        check_finite(&velocity)?;
+        let yaw = yaw.unwrap_or(YawTarget::Heading(self.current_heading_target()));
+        self.guided = GuidedTarget::Velocity {
+            velocity,
+            yaw,
+            received: now,
+        };
+        Ok(())
+    }
+
+    /// GUIDED: position with a velocity feed-forward.
+    pub fn fly_position_velocity(
+        &mut self,
+        position: Vector3<f64>,
+        velocity: Vector3<f64>,
+        heading: Option<f64>,
+        landed: bool,
+    ) -> Result<(), Refusal> {
+        self.require_guided("Guided target")?;
+        self.require_airborne("Guided target", landed)?;
+        check_finite(&position)?;
+        check_finite(&velocity)?;
+        let heading = heading.unwrap_or(self.current_heading_target());
+        self.guided = GuidedTarget::PositionVelocity {
+            position,
+            velocity,
+            heading,
+        };
+        Ok(())
+    }
+
+    /// CONDITION_YAW: turn to `heading` (rad) in GUIDED, keeping the position target.
+    pub fn set_heading(&mut self, heading: f64) -> Result<(), Refusal> {
+        self.require_guided("Yaw")?;
+        if !heading.is_finite() {
+            return Err(Refusal::new("Yaw: heading is not a number"));
+        }
+        match &mut self.guided {
+            GuidedTarget::Position { heading: h, .. }
+            | GuidedTarget::PositionVelocity { heading: h, .. } => *h = heading,
+            GuidedTarget::Velocity { yaw, .. } => *yaw = YawTarget::Heading(heading),
+        }
+        Ok(())
+    }
+
+    fn current_heading_target(&self) -> f64 {
+        match self.guided {
+            GuidedTarget::Position { heading, .. }
+            | GuidedTarget::PositionVelocity { heading, .. } => heading,
+            GuidedTarget::Velocity {
+                yaw: YawTarget::Heading(h),
+                ..
+            } => h,
+            GuidedTarget::Velocity { .. } => self.heading,
+        }
+    }
+
+    /// Moves home (where RTL returns) to `home` (geodetic).
+    pub fn set_home(&mut self, home: GeoPoint) -> Result<(), Refusal> {
+        if !home.is_valid() {
+            return Err(Refusal::new("Set home: invalid location"));
+        }
+        self.home = self.frame.to_ned(&home);
+        self.say(
+            Severity::Info,
+            format!(
+                "Home set to {:.7}, {:.7}, {:.1} m",
+                home.lat_deg, home.lon_deg, home.alt_m
+            ),
+        );
+        Ok(())
+    }
+
+    /// One autopilot step: the setpoint for the controller. Disarms after landing.
+    pub fn update(&mut self, now: SimTime, estimate: &Estimate, landed: bool) -> Setpoint {
+        self.landing_checks(now, landed);
+        let here = estimate.position;
+        match self.mode {
+            FlightMode::Guided => self.guided_setpoint(now, estimate),
+            FlightMode::Loiter | FlightMode::Auto => hold(self.hold, self.heading),
+            FlightMode::Brake => {
+                if self.braking {
+                    if estimate.velocity.xy().norm() < BRAKE_STOP_SPEED {
+                        self.braking = false;
+                        self.hold = here;
+                    }
+                    Setpoint::Velocity {
+                        velocity: Vector3::zeros(),
+                        yaw: YawTarget::Heading(self.heading),
+                    }
+                } else {
+                    hold(self.hold, self.heading)
+                }
+            }
+            FlightMode::Land => self.land_setpoint(estimate, self.hold.xy()),
+            FlightMode::Rtl => self.rtl_setpoint(estimate),
+            FlightMode::AltHold => Setpoint::AttitudeClimb {
+                roll: 0.0,
+                pitch: 0.0,
+                climb_rate: 0.0,
+                yaw: YawTarget::Rate(0.0),
+            },
+            // No sticks yet (issue 5): STABILIZE with the throttle low, as ArduCopter without RC.
+            FlightMode::Stabilize => Setpoint::AttitudeThrust {
+                roll: 0.0,
+                pitch: 0.0,
+                thrust_fraction: 0.0,
+                yaw: YawTarget::Rate(0.0),
+            },
+        }
+    }
+
+    fn landing_checks(&mut self, now: SimTime, landed: bool) {
+        if !landed {
+            self.landed_since = None;
+            if self.was_landed && self.armed {
+                self.takeoff_pending = false;
+            }
+            self.was_landed = false;
+            return;
+        }
+        self.was_landed = true;
+        if !self.armed {
+            return;
+        }
+        let since = *self.landed_since.get_or_insert(now);
+        if matches!(self.mode, FlightMode::Land)
+            || matches!(self.mode, FlightMode::Rtl) && self.rtl == RtlPhase::Land
+        {
+            if self.takeoff_pending {
+                return;
+            }
+            self.armed = false;
+            self.say(Severity::Info, "Landed: disarming motors");
+            return;
+        }
+        if self.takeoff_pending {
+            return;
+        }
+        if self.config.disarm_delay > 0.0
+            && now.micros_since(since) as f64 >= self.config.disarm_delay * 1e6
+        {
+            self.armed = false;
+            self.say(Severity::Info, "Auto disarmed (landed)");
+        }
+    }
+
+    fn guided_setpoint(&mut self, now: SimTime, estimate: &Estimate) -> Setpoint {
+        match self.guided {
+            GuidedTarget::Position { position, heading } => hold(position, heading),
+            GuidedTarget::PositionVelocity {
+                position,
+                velocity,
+                heading,
+            } => Setpoint::Position {
+                position,
+                velocity,
+                yaw: YawTarget::Heading(heading),
+            },
+            GuidedTarget::Velocity {
+                velocity,
+                yaw,
+                received,
+            } => {
+                if now.micros_since(received) as f64 > self.config.velocity_timeout * 1e6 {
+                    // Stale velocity: stop and hold where we are (ArduCopter's guided timeout).
+                    let heading = estimate.heading();
+                    self.guided = GuidedTarget::Position {
+                        position: estimate.position,
+                        heading,
+                    };
+                    self.say(Severity::Warning, "Guided velocity timed out: holding");
+                    hold(estimate.position, heading)
+                } else {
+                    Setpoint::Velocity { velocity, yaw }
+                }
+            }
+        }
+    }
+
+    fn land_setpoint(&self, estimate: &Estimate, north_east: Vector2<f64>) -> Setpoint {
+        let height = self.home.z - estimate.position.z;
+        let rate = if height > self.landing.alt_low {
+            self.speed_down
+        } else {
+            self.landing.speed
+        };
+        Setpoint::HorizontalClimb {
+            north_east,
+            climb_rate: -rate,
+            yaw: YawTarget::Heading(self.heading),
+        }
+    }
+
+    fn rtl_setpoint(&mut self, estimate: &Estimate) -> Setpoint {
+        let here = estimate.position;
+        match self.rtl {
+            RtlPhase::Climb { altitude_down } => {
+                if here.z <= altitude_down + 0.5 {
+                    self.rtl = RtlPhase::Return { altitude_down };
+                }
+                hold(
+                    Vector3::new(self.hold.x, self.hold.y, altitude_down),
+                    self.heading,
+                )
+            }
+            RtlPhase::Return { altitude_down } => {
+                let target = Vector3::new(self.home.x, self.home.y, altitude_down);
+                if (here.xy() - target.xy()).norm() < RTL_ARRIVAL_M
+                    && estimate.velocity.norm() < 0.5
+                {
+                    self.rtl = RtlPhase::Land;
+                    self.hold = target;
+                }
+                hold(target, self.heading)
+            }
+            RtlPhase::Land => self.land_setpoint(estimate, self.home.xy()),
+        }
+    }
+}
+
+fn hold(position: Vector3<f64>, heading: f64) -> Setpoint {
+    Setpoint::Position {
+        position,
+        velocity: Vector3::zeros(),
+        yaw: YawTarget::Heading(heading),
+    }
+}
+
+fn check_finite(v: &Vector3<f64>) -> Result<(), Refusal> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(Refusal::new("Guided target: not a finite number"))
+    }
+}
