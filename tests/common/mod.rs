@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use firedrone_sitl::params::VehicleConfig;
 
+pub mod gcs;
+
 pub fn repo_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }

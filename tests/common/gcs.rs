@@ -1,0 +1,252 @@
+//! A ground station in virtual time: drives the sans-IO MAVLink core and the simulated vehicle
+//! with real MAVLink frames (encoded and decoded by the mavlink crate), no sockets.
+#![allow(dead_code, deprecated)]
+
+use std::path::PathBuf;
+
+use firedrone_sitl::mavlink::codec::{encode, split_datagram};
+use firedrone_sitl::mavlink::core::{LinkId, MavlinkVehicle};
+use firedrone_sitl::sim::SimVehicle;
+use firedrone_sitl::vehicle::GeoPoint;
+use mavlink::dialects::common::*;
+
+pub const HOME: GeoPoint = GeoPoint {
+    lat_deg: -35.363261,
+    lon_deg: 149.16523,
+    alt_m: 584.0,
+};
+
+pub struct Gcs {
+    pub vehicle: SimVehicle,
+    pub core: MavlinkVehicle,
+    pub link: LinkId,
+    seq: u8,
+    /// Everything the vehicle sent to this link since the last `take`.
+    pub inbox: Vec<MavMessage>,
+    pub state_dir: tempfile::TempDir,
+}
+
+pub fn params_file() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params/firedrone.toml")
+}
+
+impl Gcs {
+    pub fn new() -> Self {
+        let state_dir = tempfile::tempdir().unwrap();
+        let vehicle = SimVehicle::new(
+            vec![params_file()],
+            Some(state_dir.path().join("params.toml")),
+            HOME,
+            0.0,
+        )
+        .unwrap();
+        Self::with(vehicle, state_dir)
+    }
+
+    pub fn with(vehicle: SimVehicle, state_dir: tempfile::TempDir) -> Self {
+        let mut core = MavlinkVehicle::new(1_700_000_000_000_000);
+        let link = LinkId(1);
+        core.add_link(link);
+        Self {
+            vehicle,
+            core,
+            link,
+            seq: 0,
+            inbox: Vec::new(),
+            state_dir,
+        }
+    }
+
+    /// Raw bytes from this GCS's link.
+    pub fn send_bytes(&mut self, bytes: &[u8]) {
+        for frame in split_datagram(bytes) {
+            self.core.handle(self.link, &frame, &mut self.vehicle);
+        }
+        self.collect();
+    }
+
+    pub fn send(&mut self, msg: MavMessage) {
+        self.seq = self.seq.wrapping_add(1);
+        let bytes = encode(255, 190, self.seq, &msg);
+        self.send_bytes(&bytes);
+    }
+
+    fn collect(&mut self) {
+        for out in self.core.take_outgoing() {
+            if out.link == self.link {
+                for f in split_datagram(&out.bytes) {
+                    if let Some(m) = f.message {
+                        self.inbox.push(m);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Simulated seconds, polling telemetry every 10 ms as the real loop does more often.
+    pub fn run(&mut self, seconds: f64) {
+        let steps = (seconds * 1e6) as u64 / self.vehicle.config().sim.step_us;
+        for i in 0..steps {
+            self.vehicle.step();
+            if i % 10 == 0 {
+                self.core.poll(&mut self.vehicle);
+                self.collect();
+            }
+        }
+        self.core.poll(&mut self.vehicle);
+        self.collect();
+    }
+
+    /// Runs until `pred` holds (checked every 100 ms) or `timeout` s; returns the time taken.
+    pub fn run_until(
+        &mut self,
+        timeout: f64,
+        mut pred: impl FnMut(&SimVehicle) -> bool,
+    ) -> Option<f64> {
+        let mut t = 0.0;
+        while t < timeout {
+            if pred(&self.vehicle) {
+                return Some(t);
+            }
+            self.run(0.1);
+            t += 0.1;
+        }
+        pred(&self.vehicle).then_some(t)
+    }
+
+    pub fn take(&mut self) -> Vec<MavMessage> {
+        std::mem::take(&mut self.inbox)
+    }
+
+    /// Takes the COMMAND_ACKs out of the inbox, leaving everything else in it.
+    pub fn acks(&mut self) -> Vec<COMMAND_ACK_DATA> {
+        let (acks, rest): (Vec<_>, Vec<_>) = self
+            .take()
+            .into_iter()
+            .partition(|m| matches!(m, MavMessage::COMMAND_ACK(_)));
+        self.inbox = rest;
+        acks.into_iter()
+            .filter_map(|m| {
+                if let MavMessage::COMMAND_ACK(a) = m {
+                    Some(a)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+
+    pub fn status_texts(msgs: &[MavMessage]) -> Vec<String> {
+        msgs.iter()
+            .filter_map(|m| {
+                if let MavMessage::STATUSTEXT(s) = m {
+                    Some(
+                        s.text
+                            .to_str()
+                            .unwrap_or("")
+                            .trim_end_matches('\0')
+                            .to_string(),
+                    )
+                } else {
+                    None
+                }
+            })
+            .collect()
+    }
+
+    pub fn command_long(&mut self, command: MavCmd, p: [f32; 7]) -> COMMAND_LONG_DATA {
+        COMMAND_LONG_DATA {
+            param1: p[0],
+            param2: p[1],
+            param3: p[2],
+            param4: p[3],
+            param5: p[4],
+            param6: p[5],
+            param7: p[6],
+            command,
+            target_system: 1,
+            target_component: 1,
+            confirmation: 0,
+        }
+    }
+
+    /// Sends a COMMAND_LONG and returns the one ACK it got (asserting there is exactly one).
+    pub fn command(&mut self, command: MavCmd, p: [f32; 7]) -> MavResult {
+        let c = self.command_long(command, p);
+        self.send(MavMessage::COMMAND_LONG(c));
+        let acks = self.acks();
+        assert_eq!(acks.len(), 1, "{command:?}: {} acks", acks.len());
+        assert_eq!(acks[0].command, command);
+        acks[0].result
+    }
+
+    pub fn set_mode(&mut self, custom_mode: u32) -> MavResult {
+        self.command(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, custom_mode as f32, 0.0, 0.0, 0.0, 0.0, 0.0],
+        )
+    }
+
+    pub fn arm(&mut self) -> MavResult {
+        self.command(
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        )
+    }
+
+    pub fn position(&self) -> nalgebra::Vector3<f64> {
+        self.vehicle.estimate().position
+    }
+
+    /// GUIDED, armed, climbed to `alt` m and settled.
+    pub fn airborne(alt: f32) -> Self {
+        let mut g = Self::new();
+        g.run(0.5);
+        assert_eq!(g.set_mode(4), MavResult::MAV_RESULT_ACCEPTED);
+        assert_eq!(g.arm(), MavResult::MAV_RESULT_ACCEPTED);
+        assert_eq!(
+            g.command(
+                MavCmd::MAV_CMD_NAV_TAKEOFF,
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt]
+            ),
+            MavResult::MAV_RESULT_ACCEPTED
+        );
+        let t = g.run_until(60.0, |v| {
+            (v.estimate().position.z + alt as f64).abs() < 0.1 && v.estimate().velocity.norm() < 0.1
+        });
+        assert!(t.is_some(), "did not reach {alt} m: at {}", -g.position().z);
+        g.run(3.0); // settle
+        g.take();
+        g
+    }
+
+    pub fn local_target(
+        &mut self,
+        frame: MavFrame,
+        mask: u16,
+        p: [f32; 3],
+        vel: [f32; 3],
+        yaw: f32,
+    ) {
+        self.send(MavMessage::SET_POSITION_TARGET_LOCAL_NED(
+            SET_POSITION_TARGET_LOCAL_NED_DATA {
+                time_boot_ms: 0,
+                x: p[0],
+                y: p[1],
+                z: p[2],
+                vx: vel[0],
+                vy: vel[1],
+                vz: vel[2],
+                afx: 0.0,
+                afy: 0.0,
+                afz: 0.0,
+                yaw,
+                yaw_rate: 0.0,
+                type_mask: PositionTargetTypemask::from_bits_truncate(mask),
+                target_system: 1,
+                target_component: 1,
+                coordinate_frame: frame,
+            },
+        ));
+    }
+}
