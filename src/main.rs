@@ -38,7 +38,7 @@ struct RunArgs {
     /// Serve every client on this address (repeatable). Default: tcp:127.0.0.1:5760 (+10·instance).
     #[arg(long = "listen", value_name = "udp:HOST:PORT|tcp:HOST:PORT")]
     listens: Vec<Endpoint>,
-    /// Simulated seconds per wall second, or `max`.
+    /// Simulated seconds per wall second, or `max` (sets SIM_SPEEDUP; 0 there means max).
     #[arg(long, default_value = "1")]
     speedup: Speedup,
     /// Home: latitude, longitude (degrees), altitude AMSL (m), heading (degrees).
@@ -174,6 +174,8 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut files = vec![args.base_params.clone()];
     files.extend(args.params.iter().cloned());
     let mut vehicle = SimVehicle::new(files, Some(state_file), origin, heading.to_radians())?;
+    let speedup = firedrone_sitl::params::index_of("sim.speedup").expect("registry has speedup");
+    vehicle.set_param(speedup, args.speedup.as_param())?;
     if args.instance > 0 {
         let sysid = firedrone_sitl::params::index_of("vehicle.sysid").expect("registry has sysid");
         vehicle.set_param(sysid, f64::from(args.instance) + 1.0)?;
@@ -184,7 +186,6 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let options = RunOptions {
         outs,
         listens,
-        speedup: args.speedup,
         unix_epoch_us,
     };
     let runtime = tokio::runtime::Builder::new_current_thread()

@@ -48,6 +48,24 @@ pub enum Speedup {
     Max,
 }
 
+impl Speedup {
+    /// SIM_SPEEDUP's value for this speedup (0 = as fast as possible).
+    pub fn as_param(self) -> f64 {
+        match self {
+            Speedup::Factor(f) => f,
+            Speedup::Max => 0.0,
+        }
+    }
+
+    fn from_param(x: f64) -> Self {
+        if x > 0.0 {
+            Speedup::Factor(x)
+        } else {
+            Speedup::Max
+        }
+    }
+}
+
 impl std::str::FromStr for Speedup {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
@@ -65,7 +83,6 @@ pub struct RunOptions {
     /// UDP targets the vehicle sends to first.
     pub outs: Vec<SocketAddr>,
     pub listens: Vec<Endpoint>,
-    pub speedup: Speedup,
     /// Wall-clock Unix time at simulated zero, µs.
     pub unix_epoch_us: u64,
 }
@@ -184,8 +201,9 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     }
     drop(tx);
 
-    let wall0 = Instant::now();
+    let mut wall0 = Instant::now();
     let mut sim0 = vehicle.time();
+    let mut speedup = Speedup::from_param(vehicle.config().sim.speedup);
     let mut last_aging = Instant::now();
     loop {
         // 1. Frames that have arrived (bounded per turn).
@@ -204,8 +222,15 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
             flush(&mut core, &peers, &sockets);
         }
 
-        // 2. Simulated time catches up with the wall clock (or runs flat out).
-        let target = match options.speedup {
+        // 2. Simulated time catches up with the wall clock (or runs flat out). SIM_SPEEDUP
+        //    may change at any time: time is then measured afresh from here.
+        let wanted = Speedup::from_param(vehicle.config().sim.speedup);
+        if wanted != speedup {
+            speedup = wanted;
+            wall0 = Instant::now();
+            sim0 = vehicle.time();
+        }
+        let target = match speedup {
             Speedup::Factor(f) => {
                 sim0.after_micros((wall0.elapsed().as_secs_f64() * f * 1e6) as u64)
             }
@@ -215,12 +240,10 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         while vehicle.time() < target.min(limit) {
             vehicle.step();
         }
-        if let Speedup::Factor(f) = options.speedup
-            && target > limit
-        {
+        if matches!(speedup, Speedup::Factor(_)) && target > limit {
             // Falling behind: do not try to catch up in a burst later.
+            wall0 = Instant::now();
             sim0 = vehicle.time();
-            let _ = f;
         }
         core.poll(&mut vehicle);
         flush(&mut core, &peers, &sockets);
@@ -242,6 +265,12 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         }
         if last_aging.elapsed() > Duration::from_secs(1) {
             last_aging = Instant::now();
+            let wall = wall0.elapsed().as_secs_f64();
+            let sim = vehicle.time().micros_since(sim0) as f64 * 1e-6;
+            tracing::debug!(
+                "simulated {sim:.1} s in {wall:.1} s wall ({:.0}x)",
+                sim / wall.max(1e-9)
+            );
             let stale: Vec<LinkId> = peers
                 .iter()
                 .filter(|(_, p)| matches!(p, Peer::Udp { fixed: false, last, .. } if last.elapsed() > PEER_TIMEOUT))
@@ -255,7 +284,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         }
 
         // 4. Wait for the next step or the next frame.
-        match options.speedup {
+        match speedup {
             Speedup::Max => tokio::task::yield_now().await,
             Speedup::Factor(f) => {
                 let step = Duration::from_micros(vehicle.config().sim.step_us)
@@ -326,15 +355,30 @@ fn handle_inbound(
     }
 }
 
+/// Largest datagram the vehicle sends: frames to one UDP peer are packed up to this size
+/// (every client here reads several frames from one datagram), keeping syscalls few.
+const DATAGRAM_MAX: usize = 1200;
+
 fn flush(core: &mut MavlinkVehicle, peers: &HashMap<LinkId, Peer>, sockets: &[Arc<UdpSocket>]) {
+    let mut pending: Vec<(LinkId, Vec<u8>)> = Vec::new();
     for out in core.take_outgoing() {
-        match peers.get(&out.link) {
+        match pending
+            .iter_mut()
+            .find(|(l, b)| *l == out.link && b.len() + out.bytes.len() <= DATAGRAM_MAX)
+        {
+            Some((_, b)) => b.extend_from_slice(&out.bytes),
+            None => pending.push((out.link, out.bytes)),
+        }
+    }
+    for (link, bytes) in pending {
+        match peers.get(&link) {
             Some(Peer::Udp { socket, addr, .. }) => {
                 // Non-blocking: a full socket buffer drops the datagram, never stalls the loop.
-                let _ = sockets[*socket].try_send_to(&out.bytes, *addr);
+                let _ = sockets[*socket].try_send_to(&bytes, *addr);
             }
             Some(Peer::Tcp { writer }) => {
-                let _ = writer.try_send(out.bytes);
+                // A full queue (a client that does not read) drops, never stalls the loop.
+                let _ = writer.try_send(bytes);
             }
             None => {}
         }
@@ -367,7 +411,11 @@ fn spawn_tcp_client(link: LinkId, stream: tokio::net::TcpStream, tx: mpsc::Sende
     let (mut reader, mut writer) = stream.into_split();
     let (out_tx, mut out_rx) = mpsc::channel::<Vec<u8>>(CHANNEL);
     tokio::spawn(async move {
-        while let Some(bytes) = out_rx.recv().await {
+        while let Some(mut bytes) = out_rx.recv().await {
+            // Whatever else is queued goes in the same write.
+            while let Ok(more) = out_rx.try_recv() {
+                bytes.extend_from_slice(&more);
+            }
             if writer.write_all(&bytes).await.is_err() {
                 break;
             }

@@ -219,6 +219,16 @@ pub const PARAMS: &[ParamDef] = &[
         "RK4 steps per simulated second; must divide 1 000 000",
     ),
     def(
+        "sim.speedup",
+        "SIM_SPEEDUP",
+        1.0,
+        "",
+        0.0,
+        ZERO_OK,
+        100_000.0,
+        "simulated seconds per wall second when running the vehicle (0: as fast as possible)",
+    ),
+    def(
         "control.outer_rate_hz",
         "FD_OUTER_HZ",
         1.0,

@@ -13,6 +13,8 @@ use crate::dynamics::{Airframe, Environment};
 pub struct SimConfig {
     /// Physics step, µs (a whole number so that simulated time never drifts).
     pub step_us: u64,
+    /// Simulated seconds per wall second when running live; 0 = as fast as possible.
+    pub speedup: f64,
 }
 
 /// How the vehicle lands (ArduCopter's LAND_SPEED / LAND_ALT_LOW meaning).
@@ -96,6 +98,7 @@ impl VehicleConfig {
         }
         let sim = SimConfig {
             step_us: 1_000_000 / rate as u64,
+            speedup: p.get("sim.speedup"),
         };
         let dt = sim.step_us as f64 * 1e-6;
         if airframe.motor_time_constant < 2.0 * dt {

@@ -184,7 +184,10 @@ impl SimVehicle {
         let induced: f64 = s
             .rotor_speed
             .iter()
-            .map(|w| (af.thrust_coefficient * w * w).powf(1.5))
+            .map(|w| {
+                let thrust = af.thrust_coefficient * w * w;
+                thrust * thrust.sqrt()
+            })
             .sum::<f64>()
             / (2.0 * AIR_DENSITY * area).sqrt();
         let b = &self.config.battery;
