@@ -2,6 +2,7 @@
 //! identity, commands, parameters with persistence, guided flight, refusals, hostile input.
 #![allow(deprecated)]
 
+#[macro_use]
 mod common;
 
 use common::gcs::{Gcs, HOME};
@@ -19,17 +20,7 @@ const DENIED: MavResult = MavResult::MAV_RESULT_DENIED;
 fn heartbeat_identifies_an_arducopter_quadrotor() {
     let mut g = Gcs::new();
     g.run(3.0);
-    let hbs: Vec<HEARTBEAT_DATA> = g
-        .take()
-        .into_iter()
-        .filter_map(|m| {
-            if let MavMessage::HEARTBEAT(h) = m {
-                Some(h)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let hbs: Vec<HEARTBEAT_DATA> = only!(g.take(), HEARTBEAT);
     assert!(
         (3..=4).contains(&hbs.len()),
         "{} heartbeats in 3 s",
@@ -125,16 +116,7 @@ fn autopilot_version_on_request_with_capabilities() {
     let cl = g.command_long(c, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     g.send(MavMessage::COMMAND_LONG(cl));
     let msgs = g.take();
-    let versions: Vec<&AUTOPILOT_VERSION_DATA> = msgs
-        .iter()
-        .filter_map(|m| {
-            if let MavMessage::AUTOPILOT_VERSION(v) = m {
-                Some(v)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let versions: Vec<&AUTOPILOT_VERSION_DATA> = only!(&msgs, AUTOPILOT_VERSION);
     assert_eq!(versions.len(), 2, "one per request");
     let caps = versions[0].capabilities;
     for cap in [
@@ -278,17 +260,7 @@ fn parameters_list_read_set_and_persist_across_restart() {
         target_system: 1,
         target_component: 1,
     }));
-    let values: Vec<PARAM_VALUE_DATA> = g
-        .take()
-        .into_iter()
-        .filter_map(|m| {
-            if let MavMessage::PARAM_VALUE(p) = m {
-                Some(p)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let values: Vec<PARAM_VALUE_DATA> = only!(g.take(), PARAM_VALUE);
     let count = values[0].param_count as usize;
     assert_eq!(values.len(), count);
     assert!(count >= 50);
@@ -321,17 +293,7 @@ fn parameters_list_read_set_and_persist_across_restart() {
         target_component: 1,
         param_id: "".into(),
     }));
-    let reads: Vec<_> = g
-        .take()
-        .into_iter()
-        .filter_map(|m| {
-            if let MavMessage::PARAM_VALUE(p) = m {
-                Some(p)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let reads: Vec<_> = only!(g.take(), PARAM_VALUE);
     assert_eq!(reads.len(), 2);
     assert!(
         reads
@@ -346,17 +308,7 @@ fn parameters_list_read_set_and_persist_across_restart() {
         param_id: "WPNAV_SPEED".into(),
         param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
     }));
-    let echo: Vec<_> = g
-        .take()
-        .into_iter()
-        .filter_map(|m| {
-            if let MavMessage::PARAM_VALUE(p) = m {
-                Some(p)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let echo: Vec<_> = only!(g.take(), PARAM_VALUE);
     assert_eq!(echo.len(), 1);
     assert_eq!(echo[0].param_value, 800.0);
     assert_eq!(
@@ -384,16 +336,7 @@ fn parameters_list_read_set_and_persist_across_restart() {
         param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
     }));
     let msgs = g.take();
-    let echo: Vec<_> = msgs
-        .iter()
-        .filter_map(|m| {
-            if let MavMessage::PARAM_VALUE(p) = m {
-                Some(p)
-            } else {
-                None
-            }
-        })
-        .collect();
+    let echo: Vec<_> = only!(&msgs, PARAM_VALUE);
     assert!((echo[0].param_value - 7.34).abs() < 1e-6);
     assert!(
         Gcs::status_texts(&msgs)
@@ -718,17 +661,7 @@ fn qgroundcontrol_connection_sequence() {
                 mission_type: t,
             },
         ));
-        let counts: Vec<_> = g
-            .take()
-            .into_iter()
-            .filter_map(|m| {
-                if let MavMessage::MISSION_COUNT(c) = m {
-                    Some(c)
-                } else {
-                    None
-                }
-            })
-            .collect();
+        let counts: Vec<_> = only!(g.take(), MISSION_COUNT);
         assert_eq!(counts.len(), 1);
         assert_eq!(counts[0].mission_type, t);
     }

@@ -118,7 +118,8 @@ impl MavlinkVehicle {
         std::mem::take(&mut self.reboot_requested)
     }
 
-    fn send(&mut self, link: LinkId, sysid: u8, msg: &MavMessage) {
+    /// Queues a frame for `link`, built with that link's next sequence number.
+    fn push(&mut self, link: LinkId, frame: impl FnOnce(u8) -> Vec<u8>) {
         if self.outbox.len() >= MAX_OUTBOX {
             return;
         }
@@ -129,8 +130,12 @@ impl MavlinkVehicle {
         l.sequence = l.sequence.wrapping_add(1);
         self.outbox.push(Outgoing {
             link,
-            bytes: encode(sysid, AUTOPILOT_COMPONENT, seq, msg),
+            bytes: frame(seq),
         });
+    }
+
+    fn send(&mut self, link: LinkId, sysid: u8, msg: &MavMessage) {
+        self.push(link, |seq| encode(sysid, AUTOPILOT_COMPONENT, seq, msg));
     }
 
     fn broadcast(&mut self, sysid: u8, msg: &MavMessage) {
@@ -401,14 +406,6 @@ impl MavlinkVehicle {
     }
 
     fn ack(&mut self, link: LinkId, sender: (u8, u8), command: u16, result: MavResult, sysid: u8) {
-        if self.outbox.len() >= MAX_OUTBOX {
-            return;
-        }
-        let Some(l) = self.links.get_mut(&link) else {
-            return;
-        };
-        let seq = l.sequence;
-        l.sequence = l.sequence.wrapping_add(1);
         let ack = COMMAND_ACK_DATA {
             command: MavCmd::MAV_CMD_NAV_WAYPOINT,
             result,
@@ -417,9 +414,8 @@ impl MavlinkVehicle {
             target_system: sender.0,
             target_component: sender.1,
         };
-        self.outbox.push(Outgoing {
-            link,
-            bytes: encode_command_ack(sysid, AUTOPILOT_COMPONENT, seq, command, &ack),
+        self.push(link, |seq| {
+            encode_command_ack(sysid, AUTOPILOT_COMPONENT, seq, command, &ack)
         });
     }
 

@@ -296,13 +296,23 @@ impl Autopilot {
         }
     }
 
-    fn require_airborne(&self, what: &str, landed: bool) -> Result<(), Refusal> {
+    /// A guided target needs GUIDED, a vehicle in the air (or taking off) and finite numbers.
+    fn check_guided_target(
+        &self,
+        what: &str,
+        landed: bool,
+        vectors: &[&Vector3<f64>],
+    ) -> Result<(), Refusal> {
+        self.require_guided(what)?;
         if landed && !self.takeoff_pending {
-            Err(Refusal::new(format!(
+            return Err(Refusal::new(format!(
                 "{what}: vehicle is on the ground (take off first)"
-            )))
-        } else {
+            )));
+        }
+        if vectors.iter().all(|v| v.iter().all(|x| x.is_finite())) {
             Ok(())
+        } else {
+            Err(Refusal::new(format!("{what}: not a finite number")))
         }
     }
 
@@ -313,9 +323,7 @@ impl Autopilot {
         heading: Option<f64>,
         landed: bool,
     ) -> Result<(), Refusal> {
-        self.require_guided("Guided target")?;
-        self.require_airborne("Guided target", landed)?;
-        check_finite(&position)?;
+        self.check_guided_target("Guided target", landed, &[&position])?;
         let heading = heading.unwrap_or(self.current_heading_target());
         self.guided = GuidedTarget::Position { position, heading };
         Ok(())
@@ -329,9 +337,7 @@ impl Autopilot {
         now: SimTime,
         landed: bool,
     ) -> Result<(), Refusal> {
-        self.require_guided("Guided velocity")?;
-        self.require_airborne("Guided velocity", landed)?;
-        check_finite(&velocity)?;
+        self.check_guided_target("Guided velocity", landed, &[&velocity])?;
         let yaw = yaw.unwrap_or(YawTarget::Heading(self.current_heading_target()));
         self.guided = GuidedTarget::Velocity {
             velocity,
@@ -349,10 +355,7 @@ impl Autopilot {
         heading: Option<f64>,
         landed: bool,
     ) -> Result<(), Refusal> {
-        self.require_guided("Guided target")?;
-        self.require_airborne("Guided target", landed)?;
-        check_finite(&position)?;
-        check_finite(&velocity)?;
+        self.check_guided_target("Guided target", landed, &[&position, &velocity])?;
         let heading = heading.unwrap_or(self.current_heading_target());
         self.guided = GuidedTarget::PositionVelocity {
             position,
@@ -557,13 +560,5 @@ fn hold(position: Vector3<f64>, heading: f64) -> Setpoint {
         position,
         velocity: Vector3::zeros(),
         yaw: YawTarget::Heading(heading),
-    }
-}
-
-fn check_finite(v: &Vector3<f64>) -> Result<(), Refusal> {
-    if v.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(Refusal::new("Guided target: not a finite number"))
     }
 }

@@ -250,3 +250,17 @@ impl Gcs {
         ));
     }
 }
+
+/// The payloads of the messages of one kind: `only!(msgs, PARAM_VALUE)`.
+#[macro_export]
+macro_rules! only {
+    ($msgs:expr, $kind:ident) => {
+        $msgs
+            .into_iter()
+            .filter_map(|m| match m {
+                mavlink::dialects::common::MavMessage::$kind(x) => Some(x),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+}
