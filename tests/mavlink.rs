@@ -824,3 +824,17 @@ fn several_links_each_get_telemetry_and_their_own_acks() {
     assert_eq!(ack_links, vec![other], "the ACK goes to the sender only");
     let _ = SimVehicle::time;
 }
+
+#[test]
+fn streams_keep_sim_rates_up_to_10x_and_are_stretched_beyond() {
+    let count_attitude = |speedup: f64| {
+        let mut g = Gcs::new();
+        g.core.set_wall_speedup(speedup);
+        g.run(10.0);
+        only!(g.take(), ATTITUDE).len()
+    };
+    let (at1, at10, at100) = (count_attitude(1.0), count_attitude(10.0), count_attitude(100.0));
+    assert!((99..=101).contains(&at1), "{at1} ATTITUDE in 10 s at 1x");
+    assert_eq!(at10, at1, "unchanged up to 10x");
+    assert!((9..=11).contains(&at100), "{at100} ATTITUDE in 10 simulated s at 100x (100 per wall s)");
+}

@@ -204,6 +204,10 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     let mut wall0 = Instant::now();
     let mut sim0 = vehicle.time();
     let mut speedup = Speedup::from_param(vehicle.config().sim.speedup);
+    core.set_wall_speedup(match speedup {
+        Speedup::Factor(f) => f,
+        Speedup::Max => 1000.0, // until measured
+    });
     let mut last_aging = Instant::now();
     loop {
         // 1. Frames that have arrived (bounded per turn).
@@ -229,6 +233,10 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
             speedup = wanted;
             wall0 = Instant::now();
             sim0 = vehicle.time();
+            core.set_wall_speedup(match speedup {
+                Speedup::Factor(f) => f,
+                Speedup::Max => 1000.0, // until measured
+            });
         }
         let target = match speedup {
             Speedup::Factor(f) => {

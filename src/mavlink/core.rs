@@ -53,6 +53,8 @@ const RECENT_COMMANDS: usize = 32;
 const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
+/// Up to this speedup telemetry keeps its rates in simulated time.
+const MAX_STREAM_SPEEDUP: f64 = 10.0;
 
 /// A command as both COMMAND_LONG and COMMAND_INT carry it.
 #[derive(Clone, Copy, Debug)]
@@ -75,6 +77,9 @@ pub struct MavlinkVehicle {
     reboot_requested: bool,
     /// Mode and armed state in the last heartbeat: a change is announced at once.
     announced: Option<(FlightMode, bool)>,
+    /// Stream intervals are stretched by this factor (1 up to 10× real time; see
+    /// `set_wall_speedup`).
+    stream_scale: u64,
     /// Wall-clock Unix time at simulated time zero, µs (SYSTEM_TIME).
     unix_epoch_us: u64,
 }
@@ -87,8 +92,21 @@ impl MavlinkVehicle {
             outbox: Vec::new(),
             reboot_requested: false,
             announced: None,
+            stream_scale: 1,
             unix_epoch_us,
         }
+    }
+
+    /// Tells the core how fast simulated time runs against the wall clock. Streams keep their
+    /// rates in simulated time up to 10× real time; beyond that they are stretched so that no
+    /// message goes out more than 10 times as often (in wall time) as its nominal rate: a client
+    /// cannot parse 100,000 messages a second, and a GCS does not need them.
+    pub fn set_wall_speedup(&mut self, speedup: f64) {
+        self.stream_scale = if speedup.is_finite() && speedup > MAX_STREAM_SPEEDUP {
+            (speedup / MAX_STREAM_SPEEDUP).round() as u64
+        } else {
+            1
+        };
     }
 
     /// A new peer (a TCP client, a UDP peer heard from, or a configured --out target).
@@ -177,11 +195,12 @@ impl MavlinkVehicle {
         }
         self.announced = Some(state);
         let links: Vec<LinkId> = self.links.keys().copied().collect();
+        let scale = self.stream_scale;
         for link in links {
             let due = self
                 .links
                 .get_mut(&link)
-                .map(|l| l.schedule.due(now))
+                .map(|l| l.schedule.due(now, scale))
                 .unwrap_or_default();
             for id in due {
                 if let Some(msg) = telemetry::build(id, v, self.unix_epoch_us) {

@@ -104,16 +104,18 @@ impl Schedule {
             .map(|(_, us, _)| *us)
     }
 
-    /// Messages due at `now`; each is rescheduled.
-    pub fn due(&mut self, now: SimTime) -> Vec<u32> {
+    /// Messages due at `now`; each is rescheduled `scale` × its interval later (see
+    /// `MavlinkVehicle::set_wall_speedup`).
+    pub fn due(&mut self, now: SimTime, scale: u64) -> Vec<u32> {
         let mut out = Vec::new();
         for (id, us, next) in &mut self.entries {
             if now >= *next {
                 out.push(*id);
+                let us = *us * scale.max(1);
                 // Catch up without a burst after a pause.
-                let mut n = next.after_micros(*us);
+                let mut n = next.after_micros(us);
                 if n <= now {
-                    n = now.after_micros(*us);
+                    n = now.after_micros(us);
                 }
                 *next = n;
             }
