@@ -833,8 +833,64 @@ fn streams_keep_sim_rates_up_to_10x_and_are_stretched_beyond() {
         g.run(10.0);
         only!(g.take(), ATTITUDE).len()
     };
-    let (at1, at10, at100) = (count_attitude(1.0), count_attitude(10.0), count_attitude(100.0));
+    let (at1, at10, at100) = (
+        count_attitude(1.0),
+        count_attitude(10.0),
+        count_attitude(100.0),
+    );
     assert!((99..=101).contains(&at1), "{at1} ATTITUDE in 10 s at 1x");
     assert_eq!(at10, at1, "unchanged up to 10x");
-    assert!((9..=11).contains(&at100), "{at100} ATTITUDE in 10 simulated s at 100x (100 per wall s)");
+    assert!(
+        (9..=11).contains(&at100),
+        "{at100} ATTITUDE in 10 simulated s at 100x (100 per wall s)"
+    );
+}
+
+#[test]
+fn ftp_requests_get_an_immediate_nak() {
+    let mut g = Gcs::new();
+    let mut payload = [0u8; 251];
+    payload[..2].copy_from_slice(&7u16.to_le_bytes());
+    payload[3] = 4; // OpenFileRO
+    g.send(MavMessage::FILE_TRANSFER_PROTOCOL(
+        FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: 1,
+            target_component: 1,
+            payload,
+        },
+    ));
+    let replies = only!(g.take(), FILE_TRANSFER_PROTOCOL);
+    assert_eq!(replies.len(), 1);
+    let p = replies[0].payload;
+    assert_eq!(u16::from_le_bytes([p[0], p[1]]), 8, "sequence + 1");
+    assert_eq!(
+        (p[3], p[4], p[5], p[12]),
+        (129, 1, 4, 10),
+        "NAK, one byte, to OpenFileRO, file not found"
+    );
+}
+
+#[test]
+fn mavlink1_input_is_accepted() {
+    let mut g = Gcs::new();
+    let c = g.command_long(
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    let mut raw = mavlink::MAVLinkV1MessageRaw::new();
+    raw.serialize_message(
+        mavlink::MavHeader {
+            system_id: 255,
+            component_id: 190,
+            sequence: 3,
+        },
+        &MavMessage::COMMAND_LONG(c),
+    );
+    assert_eq!(raw.raw_bytes()[0], 0xFE, "a MAVLink 1 frame");
+    g.send_bytes(raw.raw_bytes());
+    let acks = g.acks();
+    assert_eq!(acks.len(), 1);
+    assert_eq!(acks[0].result, ACCEPTED);
+    assert_eq!(only!(g.take(), AUTOPILOT_VERSION).len(), 1);
 }

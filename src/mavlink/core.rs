@@ -53,6 +53,9 @@ const RECENT_COMMANDS: usize = 32;
 const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
+/// MAVLink FTP: the NAK opcode and the "file not found" error code.
+const FTP_NAK: u8 = 129;
+const FTP_ERR_FILE_NOT_FOUND: u8 = 10;
 /// Up to this speedup telemetry keeps its rates in simulated time.
 const MAX_STREAM_SPEEDUP: f64 = 10.0;
 
@@ -318,6 +321,28 @@ impl MavlinkVehicle {
                     ts1: t.ts1,
                     target_system: frame.system_id,
                     target_component: frame.component_id,
+                });
+                self.send(link, sysid, &reply);
+            }
+            MavMessage::FILE_TRANSFER_PROTOCOL(f)
+                if for_us(f.target_system, f.target_component) =>
+            {
+                // No file system: answer every request with a NAK (file not found) at once, so
+                // that clients that try FTP first (MAVProxy's parameter download) fall back
+                // without waiting for their timeout.
+                let mut payload = [0u8; 251];
+                let seq = u16::from_le_bytes([f.payload[0], f.payload[1]]).wrapping_add(1);
+                payload[..2].copy_from_slice(&seq.to_le_bytes()); // reply = request + 1
+                payload[2] = f.payload[2]; // session
+                payload[3] = FTP_NAK;
+                payload[4] = 1; // size: one error byte
+                payload[5] = f.payload[3]; // the request's opcode
+                payload[12] = FTP_ERR_FILE_NOT_FOUND;
+                let reply = MavMessage::FILE_TRANSFER_PROTOCOL(FILE_TRANSFER_PROTOCOL_DATA {
+                    target_network: 0,
+                    target_system: frame.system_id,
+                    target_component: frame.component_id,
+                    payload,
                 });
                 self.send(link, sysid, &reply);
             }

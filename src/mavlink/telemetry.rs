@@ -48,6 +48,13 @@ pub fn heartbeat(v: &SimVehicle) -> MavMessage {
     })
 }
 
+/// Health bits: every sensor healthy, and the geofence bit set as ArduPilot sets it while no
+/// fence is breached (MAVProxy reports a breach when it is clear).
+fn health_bits() -> MavSysStatusSensor {
+    const GEOFENCE: u32 = 1_048_576;
+    sensor_bits() | MavSysStatusSensor::from_bits_retain(GEOFENCE)
+}
+
 /// Sensors this vehicle has, all present, enabled and healthy (a simulation has no faults yet).
 fn sensor_bits() -> MavSysStatusSensor {
     const GYRO: u32 = 1;
@@ -135,7 +142,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
             MavMessage::SYS_STATUS(SYS_STATUS_DATA {
                 onboard_control_sensors_present: sensor_bits(),
                 onboard_control_sensors_enabled: sensor_bits(),
-                onboard_control_sensors_health: sensor_bits(),
+                onboard_control_sensors_health: health_bits(),
                 load: 100,
                 voltage_battery: (b.voltage_v * 1000.0) as u16,
                 current_battery: (b.current_a * 100.0).min(32767.0) as i16,
