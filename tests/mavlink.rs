@@ -894,3 +894,46 @@ fn mavlink1_input_is_accepted() {
     assert_eq!(acks[0].result, ACCEPTED);
     assert_eq!(only!(g.take(), AUTOPILOT_VERSION).len(), 1);
 }
+
+#[test]
+fn mission_item_with_current_2_is_a_guided_go_to() {
+    let mut g = Gcs::airborne(12.0);
+    let goal = LocalFrame { origin: HOME }.to_geo(&Vector3::new(8.0, -6.0, -12.0));
+    let item = |current: u8| {
+        MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+            x: (goal.lat_deg * 1e7).round() as i32,
+            y: (goal.lon_deg * 1e7).round() as i32,
+            z: 12.0,
+            seq: 0,
+            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
+            target_system: 1,
+            target_component: 1,
+            frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            current,
+            autocontinue: 0,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            ..Default::default()
+        })
+    };
+    g.send(item(2));
+    let acks = only!(g.take(), MISSION_ACK);
+    assert_eq!(acks.len(), 1);
+    assert_eq!(acks[0].mavtype, MavMissionResult::MAV_MISSION_ACCEPTED);
+    g.run_until(20.0, |v| {
+        (v.estimate().position - Vector3::new(8.0, -6.0, -12.0)).norm() < 0.2
+    })
+    .expect("flew to the item");
+    // Outside GUIDED it is refused with an error and a reason.
+    g.set_mode(5);
+    g.send(item(2));
+    let msgs = g.take();
+    assert_eq!(
+        only!(&msgs, MISSION_ACK)[0].mavtype,
+        MavMissionResult::MAV_MISSION_ERROR
+    );
+    assert!(
+        Gcs::status_texts(&msgs)
+            .iter()
+            .any(|t| t.contains("GUIDED"))
+    );
+}
