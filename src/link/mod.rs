@@ -89,6 +89,10 @@ pub struct RunOptions {
 
 /// A UDP peer heard on a listening socket is forgotten after this much silence.
 const PEER_TIMEOUT: Duration = Duration::from_secs(10);
+/// UDP peers (over all sockets) at most; datagrams from further new addresses are ignored.
+const MAX_UDP_PEERS: usize = 64;
+/// TCP clients at most; further connections are closed at once.
+const MAX_TCP_CLIENTS: u64 = 64;
 /// Frames handled per loop turn before the simulation steps again.
 const FRAMES_PER_TURN: usize = 2000;
 /// Longest stretch of simulated time stepped in one turn, µs (keeps the loop responsive).
@@ -185,15 +189,28 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                     .map_err(|e| with_addr(e, "tcp", addr))?;
                 tracing::info!("listening on tcp:{addr}");
                 let (tx, ids) = (tx.clone(), tcp_ids.clone());
+                let open = Arc::new(std::sync::atomic::AtomicU64::new(0));
                 tokio::spawn(async move {
                     loop {
-                        let Ok((stream, from)) = listener.accept().await else {
-                            continue;
+                        let (stream, from) = match listener.accept().await {
+                            Ok(c) => c,
+                            Err(e) => {
+                                // e.g. out of file descriptors: wait rather than spin.
+                                tracing::warn!("tcp accept: {e}");
+                                tokio::time::sleep(Duration::from_millis(100)).await;
+                                continue;
+                            }
                         };
+                        if open.load(std::sync::atomic::Ordering::Relaxed) >= MAX_TCP_CLIENTS {
+                            tracing::warn!(
+                                "tcp client {from} refused: {MAX_TCP_CLIENTS} connected"
+                            );
+                            continue; // dropping the stream closes it
+                        }
                         let _ = stream.set_nodelay(true);
                         let link = LinkId(ids.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
                         tracing::info!("tcp client {from}");
-                        spawn_tcp_client(link, stream, tx.clone());
+                        spawn_tcp_client(link, stream, tx.clone(), open.clone());
                     }
                 });
             }
@@ -326,25 +343,34 @@ fn handle_inbound(
 ) {
     match msg {
         Inbound::Datagram { socket, from, data } => {
-            let link = *udp_links.entry((socket, from)).or_insert_with(|| {
-                let link = new_link();
-                peers.insert(
-                    link,
-                    Peer::Udp {
-                        socket,
-                        addr: from,
-                        fixed: false,
-                        last: Instant::now(),
-                    },
-                );
-                core.add_link(link);
-                link
-            });
+            let frames = split_datagram(&data);
+            let link = match udp_links.get(&(socket, from)) {
+                Some(link) => *link,
+                // A new peer needs a valid frame, and there is room for only so many: a flood of
+                // garbage or of spoofed sources cannot grow the peer table.
+                None if frames.is_empty() || udp_links.len() >= MAX_UDP_PEERS => return,
+                None => {
+                    let link = new_link();
+                    udp_links.insert((socket, from), link);
+                    let last = Instant::now();
+                    peers.insert(
+                        link,
+                        Peer::Udp {
+                            socket,
+                            addr: from,
+                            fixed: false,
+                            last,
+                        },
+                    );
+                    core.add_link(link);
+                    link
+                }
+            };
             if let Some(Peer::Udp { last, .. }) = peers.get_mut(&link) {
                 *last = Instant::now();
             }
-            for frame in split_datagram(&data) {
-                core.handle(link, &frame, vehicle);
+            for frame in &frames {
+                core.handle(link, frame, vehicle);
             }
         }
         Inbound::TcpOpen { link, writer } => {
@@ -415,7 +441,13 @@ fn spawn_udp_reader(index: usize, socket: Arc<UdpSocket>, tx: mpsc::Sender<Inbou
     });
 }
 
-fn spawn_tcp_client(link: LinkId, stream: tokio::net::TcpStream, tx: mpsc::Sender<Inbound>) {
+fn spawn_tcp_client(
+    link: LinkId,
+    stream: tokio::net::TcpStream,
+    tx: mpsc::Sender<Inbound>,
+    open: Arc<std::sync::atomic::AtomicU64>,
+) {
+    open.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let (mut reader, mut writer) = stream.into_split();
     let (out_tx, mut out_rx) = mpsc::channel::<Vec<u8>>(CHANNEL);
     tokio::spawn(async move {
@@ -457,6 +489,7 @@ fn spawn_tcp_client(link: LinkId, stream: tokio::net::TcpStream, tx: mpsc::Sende
             }
         }
         let _ = tx.send(Inbound::TcpClosed { link }).await;
+        open.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
     });
 }
 
