@@ -5,12 +5,14 @@
 mod airframe;
 mod environment;
 mod integrator;
+mod launch;
 mod plant;
 mod rigid_body;
 mod state;
 
 pub use airframe::{Airframe, Motor, Spin};
 pub use environment::{Environment, GROUND_DOWN_M};
+pub use launch::{LaunchPulse, Rocket, Separation, SeparationError, separate};
 pub use plant::{Accelerations, Plant};
 pub use rigid_body::rotor_wrench;
 pub use state::{BodyState, ExternalWrench};

@@ -5,7 +5,9 @@ use nalgebra::Vector4;
 
 use super::clock::SimTime;
 use crate::control::{ControlOutput, Estimate, FlightController, Setpoint, YawTarget};
-use crate::dynamics::{BodyState, ExternalWrench, Plant};
+use crate::dynamics::{
+    BodyState, ExternalWrench, LaunchPulse, Plant, Rocket, Separation, SeparationError, separate,
+};
 use crate::params::VehicleConfig;
 use crate::vehicle::LandDetector;
 
@@ -19,6 +21,8 @@ pub struct World {
     armed: bool,
     setpoint: Setpoint,
     output: Option<ControlOutput>,
+    /// The launch pulse's wrench and when it ends, while the rocket is in the tube.
+    pulse: Option<(ExternalWrench, SimTime)>,
 }
 
 impl World {
@@ -37,6 +41,7 @@ impl World {
             armed: false,
             setpoint,
             output: None,
+            pulse: None,
             config,
         }
     }
@@ -128,8 +133,43 @@ impl World {
         } else {
             Vector4::zeros()
         };
-        self.plant.step(dt, &command, &ExternalWrench::default());
-        self.time = self.time.after_micros(dt_us);
+        // The step is split where the launch pulse ends, so that its effect does not depend
+        // on the step length (the pulse is a discontinuity).
+        let mut remaining = dt_us;
+        while remaining > 0 {
+            let (wrench, chunk) = match self.pulse {
+                Some((w, end)) if end > self.time => {
+                    (w, remaining.min(end.micros_since(self.time)))
+                }
+                _ => (ExternalWrench::default(), remaining),
+            };
+            self.plant.step(chunk as f64 * 1e-6, &command, &wrench);
+            self.time = self.time.after_micros(chunk);
+            remaining -= chunk;
+            if self.pulse.is_some_and(|(_, end)| end <= self.time) {
+                self.pulse = None;
+            }
+        }
+    }
+
+    /// Fires `rocket`: the separation takes effect now (mass, centre of gravity, inertia,
+    /// rotor arms; the controller is told, as a real autopilot would be), and the friction
+    /// pulse acts for its duration from now.
+    pub fn launch(
+        &mut self,
+        rocket: &Rocket,
+        pulse: &LaunchPulse,
+    ) -> Result<Separation, SeparationError> {
+        let sep = separate(self.plant.airframe(), self.plant.state(), rocket)?;
+        self.plant
+            .set_model(sep.airframe, *self.plant.environment());
+        self.plant.set_state(sep.state);
+        self.controller.set_airframe(sep.airframe);
+        self.config.airframe = sep.airframe;
+        self.config.control.airframe = sep.airframe;
+        self.pulse = (pulse.duration_us > 0)
+            .then(|| (pulse.wrench(), self.time.after_micros(pulse.duration_us)));
+        Ok(sep)
     }
 
     /// Steps until `duration_us` of simulated time has passed.
