@@ -937,3 +937,71 @@ fn mission_item_with_current_2_is_a_guided_go_to() {
             .any(|t| t.contains("GUIDED"))
     );
 }
+
+#[test]
+fn any_command_with_any_parameters_gets_exactly_one_ack_and_no_panic() {
+    let mut g = Gcs::airborne(10.0);
+    let mut rng = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        rng
+    };
+    let specials = [
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        0.0,
+        -1.0,
+        1.0,
+        2989.0,
+        21196.0,
+        1e30,
+        -1e30,
+    ];
+    let ids: [u16; 18] = [
+        400, 176, 22, 21, 20, 192, 178, 115, 179, 512, 520, 519, 511, 510, 246, 300, 31999, 16,
+    ];
+    for _ in 0..3000 {
+        let id = ids[(next() % ids.len() as u64) as usize];
+        let mut p = [0f32; 7];
+        for x in &mut p {
+            let r = next();
+            *x = if r % 3 == 0 {
+                specials[(r >> 8) as usize % specials.len()]
+            } else {
+                ((r >> 16) as u32 as f32 / u32::MAX as f32 - 0.5) * 2000.0
+            };
+        }
+        if id == 246 {
+            p[0] = 0.0; // do not reboot the vehicle under test
+        }
+        let c = g.command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, p);
+        let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
+        bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
+        let len = bytes[1] as usize;
+        let crc = mavlink::calculate_crc(
+            &bytes[1..10 + len],
+            <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
+        );
+        bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+        for f in firedrone_sitl::mavlink::codec::split_datagram(&bytes) {
+            g.core.handle(g.link, &f, &mut g.vehicle);
+        }
+        let acks = g
+            .core
+            .take_outgoing()
+            .into_iter()
+            .filter(|o| o.bytes[7..10] == [77, 0, 0])
+            .count();
+        assert_eq!(acks, 1, "command {id} with {p:?}: {acks} acks");
+        g.vehicle.step();
+    }
+    // Still a working vehicle.
+    g.run(1.0);
+    let e = g.vehicle.estimate();
+    assert!(
+        e.position.iter().all(|x| x.is_finite()) && e.attitude.coords.iter().all(|x| x.is_finite())
+    );
+}

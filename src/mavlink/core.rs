@@ -53,6 +53,8 @@ const RECENT_COMMANDS: usize = 32;
 const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
+/// Largest horizontal speed a command may ask for (WPNAV_SPEED's range), m/s.
+const MAX_COMMANDED_SPEED: f64 = 50.0;
 /// MAVLink FTP: the NAK opcode and the "file not found" error code.
 const FTP_NAK: u8 = 129;
 const FTP_ERR_FILE_NOT_FOUND: u8 = 10;
@@ -529,7 +531,10 @@ impl MavlinkVehicle {
                 }
                 Ok(ACCEPTED)
             }
-            176 => Ok(self.set_mode_numbers(p[0] as u32, p[1] as u32, v)),
+            176 => {
+                let (base, custom) = (finite(p[0], "Base mode")?, finite(p[1], "Custom mode")?);
+                Ok(self.set_mode_numbers(base as u32, custom as u32, v))
+            }
             22 => {
                 // NAV_TAKEOFF: param7 altitude above home
                 let alt = finite(c.z, "Takeoff altitude")?;
@@ -561,7 +566,7 @@ impl MavlinkVehicle {
                 let target = self.global_to_ned(frame, c.x, c.y, c.z as f64, v)?;
                 let heading = p[3].is_finite().then(|| (p[3] as f64).to_radians());
                 if p[0] > 0.0 && p[0].is_finite() {
-                    v.set_speed_xy(p[0] as f64);
+                    v.set_speed_xy((p[0] as f64).min(MAX_COMMANDED_SPEED));
                 }
                 v.autopilot_mut().goto(target, heading, landed)?;
                 Ok(ACCEPTED)
@@ -576,8 +581,7 @@ impl MavlinkVehicle {
                 }
                 let speed = finite(p[1], "Speed")?;
                 if speed > 0.0 {
-                    let max = v.config().control.limits.speed_xy.max(speed).min(50.0);
-                    v.set_speed_xy(speed.min(max));
+                    v.set_speed_xy(speed.min(MAX_COMMANDED_SPEED));
                 }
                 Ok(ACCEPTED)
             }
