@@ -8,6 +8,7 @@ mod integrator;
 mod launch;
 mod plant;
 mod rigid_body;
+mod rocket_flight;
 mod state;
 
 pub use airframe::{Airframe, Motor, Spin};
@@ -15,4 +16,5 @@ pub use environment::{Environment, GROUND_DOWN_M};
 pub use launch::{LaunchPulse, Rocket, Separation, SeparationError, separate};
 pub use plant::{Accelerations, Plant};
 pub use rigid_body::rotor_wrench;
+pub use rocket_flight::{Facade, Impact, Outcome, Shot, fly};
 pub use state::{BodyState, ExternalWrench};

@@ -1,0 +1,200 @@
+//! The rocket after it leaves the tube: a ballistic point mass (gravity, optional quadratic
+//! drag) flown until it reaches a building's facade, the ground, or a time limit; and the score
+//! against a window in that facade. Pure and deterministic.
+
+use nalgebra::Vector3;
+
+/// A vertical wall with a rectangular window, in NED.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Facade {
+    /// Any point of the wall, m.
+    pub point: Vector3<f64>,
+    /// Unit normal pointing out of the building, towards where the vehicle is (horizontal).
+    pub normal: Vector3<f64>,
+    /// Centre of the window (on the wall), m.
+    pub window_centre: Vector3<f64>,
+    /// Window width (horizontal, along the wall) and height, m.
+    pub window_width: f64,
+    pub window_height: f64,
+}
+
+/// The rocket at the muzzle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shot {
+    /// NED, m.
+    pub position: Vector3<f64>,
+    /// NED, m/s.
+    pub velocity: Vector3<f64>,
+    /// Quadratic drag per unit mass, k/m in a = −(k/m)|v|v, 1/m (0: none).
+    pub drag_per_mass: f64,
+    /// m/s², down.
+    pub gravity: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Went through the window.
+    ThroughWindow,
+    /// Hit the wall beside the window.
+    HitWall,
+    /// Came down before reaching the wall.
+    HitGround,
+    /// Flew away from the wall, or too long.
+    Missed,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impact {
+    pub outcome: Outcome,
+    /// Where it ended (on the wall, on the ground, or where it was at the time limit), NED, m.
+    pub point: Vector3<f64>,
+    /// Flight time, s.
+    pub time: f64,
+    /// Distance from the window's centre, in the wall's plane where it reached it, m.
+    pub miss_distance: Option<f64>,
+}
+
+/// Integration step, s (the crossing itself is interpolated, so this only bounds drag error).
+const STEP: f64 = 1e-3;
+/// A rocket still flying after this long has missed, s.
+const MAX_FLIGHT: f64 = 30.0;
+
+fn accel(v: &Vector3<f64>, shot: &Shot) -> Vector3<f64> {
+    Vector3::new(0.0, 0.0, shot.gravity) - v * (shot.drag_per_mass * v.norm())
+}
+
+/// Signed distance of `p` in front of the wall (positive on the vehicle's side).
+fn in_front(facade: &Facade, p: &Vector3<f64>) -> f64 {
+    (p - facade.point).dot(&facade.normal)
+}
+
+/// Flies `shot` until it meets `facade` or the ground (z = 0).
+pub fn fly(shot: &Shot, facade: &Facade) -> Impact {
+    let (mut p, mut v, mut t) = (shot.position, shot.velocity, 0.0);
+    while t < MAX_FLIGHT {
+        // RK4 on (p, v).
+        let k1v = accel(&v, shot);
+        let k1p = v;
+        let k2v = accel(&(v + k1v * (STEP / 2.0)), shot);
+        let k2p = v + k1v * (STEP / 2.0);
+        let k3v = accel(&(v + k2v * (STEP / 2.0)), shot);
+        let k3p = v + k2v * (STEP / 2.0);
+        let k4v = accel(&(v + k3v * STEP), shot);
+        let k4p = v + k3v * STEP;
+        let p_next = p + (k1p + (k2p + k3p) * 2.0 + k4p) * (STEP / 6.0);
+        let v_next = v + (k1v + (k2v + k3v) * 2.0 + k4v) * (STEP / 6.0);
+        let (d0, d1) = (in_front(facade, &p), in_front(facade, &p_next));
+        if d0 > 0.0 && d1 <= 0.0 {
+            // Crossed the wall within this step: interpolate to the crossing.
+            let f = d0 / (d0 - d1);
+            let hit = p + (p_next - p) * f;
+            return score(facade, hit, t + STEP * f);
+        }
+        if p_next.z >= 0.0 {
+            let f = if p_next.z > p.z {
+                -p.z / (p_next.z - p.z)
+            } else {
+                1.0
+            };
+            return Impact {
+                outcome: Outcome::HitGround,
+                point: p + (p_next - p) * f,
+                time: t + STEP * f,
+                miss_distance: None,
+            };
+        }
+        p = p_next;
+        v = v_next;
+        t += STEP;
+    }
+    Impact {
+        outcome: Outcome::Missed,
+        point: p,
+        time: t,
+        miss_distance: None,
+    }
+}
+
+fn score(facade: &Facade, hit: Vector3<f64>, time: f64) -> Impact {
+    let along = Vector3::z().cross(&facade.normal).normalize(); // horizontal, in the wall
+    let off = hit - facade.window_centre;
+    let (u, w) = (off.dot(&along), off.z);
+    let inside = u.abs() <= facade.window_width / 2.0 && w.abs() <= facade.window_height / 2.0;
+    Impact {
+        outcome: if inside {
+            Outcome::ThroughWindow
+        } else {
+            Outcome::HitWall
+        },
+        point: hit,
+        time,
+        miss_distance: Some((u * u + w * w).sqrt()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A wall 3 m north of the origin facing south, window 1.2 m × 1.0 m centred at 32 m up.
+    fn wall() -> Facade {
+        Facade {
+            point: Vector3::new(3.0, 0.0, 0.0),
+            normal: Vector3::new(-1.0, 0.0, 0.0),
+            window_centre: Vector3::new(3.0, 0.0, -32.0),
+            window_width: 1.2,
+            window_height: 1.0,
+        }
+    }
+
+    #[test]
+    fn level_shot_without_drag_matches_the_parabola() {
+        let shot = Shot {
+            position: Vector3::new(0.0, 0.0, -32.0),
+            velocity: Vector3::new(30.0, 0.0, 0.0),
+            drag_per_mass: 0.0,
+            gravity: 9.80665,
+        };
+        let hit = fly(&shot, &wall());
+        let t = 3.0 / 30.0;
+        assert!((hit.time - t).abs() < 1e-9, "{}", hit.time);
+        let drop = 0.5 * 9.80665 * t * t;
+        assert!((hit.point.z - (-32.0 + drop)).abs() < 1e-6, "{}", hit.point);
+        assert_eq!(hit.outcome, Outcome::ThroughWindow);
+        assert!((hit.miss_distance.unwrap() - drop).abs() < 1e-6);
+    }
+
+    #[test]
+    fn misses_are_scored() {
+        let aimed = |vy: f64, vz: f64| Shot {
+            position: Vector3::new(0.0, 0.0, -32.0),
+            velocity: Vector3::new(30.0, vy, vz),
+            drag_per_mass: 0.0,
+            gravity: 9.80665,
+        };
+        let beside = fly(&aimed(9.0, 0.0), &wall()); // 0.9 m to the side at the wall
+        assert_eq!(beside.outcome, Outcome::HitWall);
+        assert!(
+            (beside.miss_distance.unwrap() - 0.9).abs() < 0.01,
+            "{:?}",
+            beside.miss_distance
+        );
+        let away = fly(
+            &aimed(0.0, 0.0).with_velocity(Vector3::new(-30.0, 0.0, -5.0)),
+            &wall(),
+        );
+        assert_eq!(away.outcome, Outcome::HitGround);
+        // Drag slows it: it arrives later and lower than without.
+        let mut dragged = aimed(0.0, 0.0);
+        dragged.drag_per_mass = 0.05;
+        let (a, b) = (fly(&aimed(0.0, 0.0), &wall()), fly(&dragged, &wall()));
+        assert!(b.time > a.time && b.point.z > a.point.z);
+    }
+
+    impl Shot {
+        fn with_velocity(mut self, v: Vector3<f64>) -> Self {
+            self.velocity = v;
+            self
+        }
+    }
+}
