@@ -4,36 +4,22 @@
 //! disarm. Positions and acknowledgements are asserted with numbers.
 #![allow(deprecated)]
 
+mod common;
+
 use std::io::{Read, Write};
 use std::net::{TcpStream, UdpSocket};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use common::gcs::{HOME, command_long};
+use common::sitl::{Sitl, free_port};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode};
-use firedrone_sitl::vehicle::{GeoPoint, LocalFrame};
+use firedrone_sitl::vehicle::LocalFrame;
 use mavlink::dialects::common::*;
 use nalgebra::Vector3;
 
-const HOME: GeoPoint = GeoPoint {
-    lat_deg: -35.363261,
-    lon_deg: 149.16523,
-    alt_m: 584.0,
-};
-
-struct Sitl(Child);
-impl Drop for Sitl {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 fn port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+    free_port()
 }
 
 fn start(tcp: u16, udp: u16, state: &std::path::Path, wipe: bool) -> Sitl {
@@ -141,19 +127,7 @@ impl Gcs {
     }
 
     fn command(&mut self, command: MavCmd, p: [f32; 7]) -> MavResult {
-        self.send(MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command,
-            target_system: 1,
-            target_component: 1,
-            confirmation: 0,
-        }));
+        self.send(MavMessage::COMMAND_LONG(command_long(command, p)));
         match self.wait(
             3.0,
             |m| matches!(m, MavMessage::COMMAND_ACK(a) if a.command == command),

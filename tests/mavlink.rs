@@ -424,24 +424,7 @@ fn reposition_switches_to_guided_when_asked_and_goes_there() {
     let mut g = Gcs::airborne(20.0);
     g.set_mode(5); // LOITER
     let goal = LocalFrame { origin: HOME }.to_geo(&Vector3::new(30.0, 0.0, -25.0));
-    let send = |g: &mut Gcs, flags: f32| {
-        g.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
-            param1: -1.0,
-            param2: flags,
-            param3: 0.0,
-            param4: f32::NAN,
-            x: (goal.lat_deg * 1e7).round() as i32,
-            y: (goal.lon_deg * 1e7).round() as i32,
-            z: goal.alt_m as f32,
-            command: MavCmd::MAV_CMD_DO_REPOSITION,
-            target_system: 1,
-            target_component: 1,
-            frame: MavFrame::MAV_FRAME_GLOBAL,
-            current: 0,
-            autocontinue: 0,
-        }));
-        g.acks()[0].result
-    };
+    let send = |g: &mut Gcs, flags: f32| g.reposition(&goal, flags);
     assert_eq!(
         send(&mut g, 0.0),
         DENIED,
@@ -767,22 +750,7 @@ fn qgroundcontrol_connection_sequence() {
     g.run_until(30.0, |v| v.estimate().position.z < -9.9)
         .expect("took off");
     let goal = LocalFrame { origin: HOME }.to_geo(&Vector3::new(10.0, 10.0, -10.0));
-    g.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
-        param1: -1.0,
-        param2: 1.0,
-        param3: 0.0,
-        param4: f32::NAN,
-        x: (goal.lat_deg * 1e7).round() as i32,
-        y: (goal.lon_deg * 1e7).round() as i32,
-        z: goal.alt_m as f32,
-        command: MavCmd::MAV_CMD_DO_REPOSITION,
-        target_system: 1,
-        target_component: 1,
-        frame: MavFrame::MAV_FRAME_GLOBAL,
-        current: 0,
-        autocontinue: 0,
-    }));
-    assert_eq!(g.acks()[0].result, ACCEPTED);
+    assert_eq!(g.reposition(&goal, 1.0), ACCEPTED);
     g.run_until(30.0, |v| {
         (v.estimate().position - Vector3::new(10.0, 10.0, -10.0)).norm() < 0.3
     })

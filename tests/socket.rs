@@ -2,37 +2,19 @@
 //! listen, several clients at once, and a flood that must not stop the vehicle answering.
 #![allow(deprecated)]
 
+mod common;
+
 use std::io::{Read, Write};
 use std::net::{TcpStream, UdpSocket};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use common::sitl::{Sitl, free_port};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode, split_datagram};
 use mavlink::dialects::common::*;
 
-struct Sitl(Child);
-
-impl Drop for Sitl {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn free_port() -> u16 {
-    UdpSocket::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
 fn free_tcp_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
+    free_port()
 }
 
 fn start(args: &[String], state: &std::path::Path) -> Sitl {

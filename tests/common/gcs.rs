@@ -155,19 +155,29 @@ impl Gcs {
     }
 
     pub fn command_long(&mut self, command: MavCmd, p: [f32; 7]) -> COMMAND_LONG_DATA {
-        COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command,
+        command_long(command, p)
+    }
+
+    /// DO_REPOSITION (COMMAND_INT, frame GLOBAL) to `goal` with `flags`; the one ACK's result.
+    pub fn reposition(&mut self, goal: &GeoPoint, flags: f32) -> MavResult {
+        self.send(MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+            param1: -1.0,
+            param2: flags,
+            param3: 0.0,
+            param4: f32::NAN,
+            x: (goal.lat_deg * 1e7).round() as i32,
+            y: (goal.lon_deg * 1e7).round() as i32,
+            z: goal.alt_m as f32,
+            command: MavCmd::MAV_CMD_DO_REPOSITION,
             target_system: 1,
             target_component: 1,
-            confirmation: 0,
-        }
+            frame: MavFrame::MAV_FRAME_GLOBAL,
+            current: 0,
+            autocontinue: 0,
+        }));
+        let acks = self.acks();
+        assert_eq!(acks.len(), 1);
+        acks[0].result
     }
 
     /// Sends a COMMAND_LONG and returns the one ACK it got (asserting there is exactly one).
@@ -248,6 +258,23 @@ impl Gcs {
                 coordinate_frame: frame,
             },
         ));
+    }
+}
+
+/// A COMMAND_LONG to system 1, component 1.
+pub fn command_long(command: MavCmd, p: [f32; 7]) -> COMMAND_LONG_DATA {
+    COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command,
+        target_system: 1,
+        target_component: 1,
+        confirmation: 0,
     }
 }
 

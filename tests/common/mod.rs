@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use firedrone_sitl::params::VehicleConfig;
 
 pub mod gcs;
+pub mod sitl;
 
 pub fn repo_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
