@@ -73,14 +73,19 @@ fn every_value_not_from_table_1_is_marked_assumed() {
     ];
     let text = std::fs::read_to_string(repo_path("params/firedrone.toml")).unwrap();
     let mut keys = 0;
-    for line in text
-        .lines()
-        .filter(|l| l.contains('=') && !l.trim_start().starts_with('#'))
-    {
+    let mut section = "";
+    for line in text.lines() {
+        if let Some(s) = line.trim().strip_prefix('[') {
+            section = s.trim_end_matches(']');
+            continue;
+        }
+        if !line.contains('=') || line.trim_start().starts_with('#') {
+            continue;
+        }
         keys += 1;
         let name = line.split('=').next().unwrap().trim();
         let comment = line.split_once('#').map(|(_, c)| c.trim()).unwrap_or("");
-        if table1.contains(&name) {
+        if section == "airframe" && table1.contains(&name) {
             assert!(comment.starts_with("Table 1"), "{name}: {comment}");
         } else {
             assert!(

@@ -53,6 +53,10 @@ const RECENT_COMMANDS: usize = 32;
 const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
+/// The launcher's commands (mavlink/firedrone.xml will define them; no shipped dialect uses
+/// these ids).
+pub const MAV_CMD_DO_FIRE_ROCKET: u16 = 50000;
+pub const MAV_CMD_DO_ARM_LAUNCHER: u16 = 50001;
 /// Largest horizontal speed a command may ask for (WPNAV_SPEED's range), m/s.
 const MAX_COMMANDED_SPEED: f64 = 50.0;
 /// MAVLink FTP: the NAK opcode and the "file not found" error code.
@@ -208,7 +212,11 @@ impl MavlinkVehicle {
                 .map(|l| l.schedule.due(now, scale))
                 .unwrap_or_default();
             for id in due {
-                if let Some(msg) = telemetry::build(id, v, self.unix_epoch_us) {
+                if id == super::streams::NAMED_VALUE_INT {
+                    for msg in telemetry::launcher_values(v) {
+                        self.send(link, sysid, &msg);
+                    }
+                } else if let Some(msg) = telemetry::build(id, v, self.unix_epoch_us) {
                     self.send(link, sysid, &msg);
                 }
             }
@@ -231,7 +239,7 @@ impl MavlinkVehicle {
             (system == 0 || system == sysid) && (component == 0 || component == AUTOPILOT_COMPONENT)
         };
         let Some(msg) = &frame.message else {
-            self.handle_undecodable(link, frame, sysid, &for_us);
+            self.handle_undecodable(link, frame, v, &for_us);
             return;
         };
         match msg {
@@ -405,31 +413,42 @@ impl MavlinkVehicle {
 
     /// A frame the dialect could not decode: a command with an id it does not define still gets
     /// its COMMAND_ACK (UNSUPPORTED); anything else is ignored.
+    /// A command frame the dialect could not decode (an id it does not define, such as the
+    /// launcher's 50000 and 50001): its fields are read by offset from the zero-filled payload
+    /// and it is handled like any other command. Anything else undecodable is ignored.
     fn handle_undecodable(
         &mut self,
         link: LinkId,
         frame: &Frame,
-        sysid: u8,
+        v: &mut SimVehicle,
         for_us: &dyn Fn(u8, u8) -> bool,
     ) {
         let p = &frame.payload;
-        let (id, target) = match frame.message_id {
-            COMMAND_LONG_DATA::ID if p.len() >= 32 => {
-                (u16::from_le_bytes([p[28], p[29]]), (p[30], p[31]))
-            }
-            COMMAND_INT_DATA::ID if p.len() >= 32 => {
-                (u16::from_le_bytes([p[28], p[29]]), (p[30], p[31]))
-            }
+        let f32_at = |i: usize| f32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+        let i32_at = |i: usize| i32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
+        let cmd = match frame.message_id {
+            COMMAND_LONG_DATA::ID if p.len() >= COMMAND_LONG_DATA::ENCODED_LEN => Command {
+                id: u16::from_le_bytes([p[28], p[29]]),
+                p: [f32_at(0), f32_at(4), f32_at(8), f32_at(12)],
+                x: f32_at(16) as f64,
+                y: f32_at(20) as f64,
+                z: f32_at(24),
+                frame: None,
+                confirmation: p[32],
+            },
+            COMMAND_INT_DATA::ID if p.len() >= COMMAND_INT_DATA::ENCODED_LEN => Command {
+                id: u16::from_le_bytes([p[28], p[29]]),
+                p: [f32_at(0), f32_at(4), f32_at(8), f32_at(12)],
+                x: i32_at(16) as f64 * 1e-7,
+                y: i32_at(20) as f64 * 1e-7,
+                z: f32_at(24),
+                frame: None,
+                confirmation: 0,
+            },
             _ => return,
         };
-        if for_us(target.0, target.1) {
-            self.ack(
-                link,
-                (frame.system_id, frame.component_id),
-                id,
-                MavResult::MAV_RESULT_UNSUPPORTED,
-                sysid,
-            );
+        if for_us(p[30], p[31]) {
+            self.command(link, (frame.system_id, frame.component_id), cmd, v);
         }
     }
 
@@ -682,6 +701,30 @@ impl MavlinkVehicle {
                 }
             }
             300 => Err(Refusal("Mission start: no mission loaded".into())),
+            MAV_CMD_DO_ARM_LAUNCHER => {
+                let on = if p[0] == 1.0 {
+                    true
+                } else if p[0] == 0.0 {
+                    false
+                } else {
+                    return Err(Refusal(format!(
+                        "Launcher: param1 {} must be 1 (arm) or 0 (safe)",
+                        p[0]
+                    )));
+                };
+                v.autopilot_mut().arm_launcher(on, landed)?;
+                Ok(ACCEPTED)
+            }
+            MAV_CMD_DO_FIRE_ROCKET => {
+                if p[0] != 0.0 {
+                    return Err(Refusal(format!(
+                        "Fire: tube {} (only 0, the next loaded, is supported)",
+                        p[0]
+                    )));
+                }
+                v.fire_rocket()?;
+                Ok(ACCEPTED)
+            }
             _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
         }
     }

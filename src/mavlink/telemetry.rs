@@ -125,6 +125,22 @@ pub fn protocol_version() -> MavMessage {
     })
 }
 
+/// The launcher's state as NAMED_VALUE_INT: ROCKETS (rounds loaded) and LNCH_ARM (0 or 1).
+pub fn launcher_values(v: &SimVehicle) -> [MavMessage; 2] {
+    let l = v.autopilot().launcher();
+    let value = |name: &str, value: i32| {
+        MavMessage::NAMED_VALUE_INT(NAMED_VALUE_INT_DATA {
+            time_boot_ms: time_boot_ms(v),
+            value,
+            name: name.into(),
+        })
+    };
+    [
+        value("ROCKETS", l.loaded() as i32),
+        value("LNCH_ARM", l.is_armed() as i32),
+    ]
+}
+
 /// The message with id `msg_id`, if this vehicle can send it. `unix_us` is the wall-clock epoch
 /// at simulated time zero (SYSTEM_TIME).
 pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {

@@ -9,4 +9,7 @@ mod vehicle;
 pub use error::ParamError;
 pub use registry::{PARAMS, ParamDef, index_of, index_of_mav_name};
 pub use set::{ParamSet, format_number};
-pub use vehicle::{AutopilotConfig, BatteryConfig, LandingConfig, SimConfig, VehicleConfig};
+pub use vehicle::{
+    AutopilotConfig, BatteryConfig, LandingConfig, LauncherConfig, RocketConfig, SimConfig,
+    VehicleConfig,
+};

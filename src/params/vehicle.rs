@@ -6,7 +6,8 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::ParamError;
 use super::set::ParamSet;
 use crate::control::{ControllerConfig, Gains, Limits};
-use crate::dynamics::{Airframe, Environment};
+use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket};
+use crate::frames::frd_from_paper_body;
 
 /// Simulation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +52,28 @@ pub struct BatteryConfig {
     pub efficiency: f64,
 }
 
+/// The launcher's interlocks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LauncherConfig {
+    pub rounds: u32,
+    /// m/s.
+    pub max_speed: f64,
+    /// rad.
+    pub max_tilt: f64,
+}
+
+/// One rocket and what firing it does (every round is alike).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RocketConfig {
+    /// Mass, position relative to the loaded centre of gravity (FRD) and length.
+    pub rocket: Rocket,
+    pub pulse: LaunchPulse,
+    /// m/s along x_b, relative to the vehicle.
+    pub muzzle_speed: f64,
+    /// k/m, 1/m.
+    pub drag_per_mass: f64,
+}
+
 /// Everything one vehicle is configured with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleConfig {
@@ -61,6 +84,8 @@ pub struct VehicleConfig {
     pub landing: LandingConfig,
     pub autopilot: AutopilotConfig,
     pub battery: BatteryConfig,
+    pub rocket: RocketConfig,
+    pub launcher: LauncherConfig,
 }
 
 impl VehicleConfig {
@@ -206,7 +231,45 @@ impl VehicleConfig {
                 "must be below battery.voltage_full_v",
             ));
         }
+        let rocket = RocketConfig {
+            rocket: Rocket {
+                mass: p.get("rocket.mass_kg"),
+                position_frd: frd_from_paper_body(Vector3::new(
+                    p.get("rocket.x_m"),
+                    0.0,
+                    p.get("rocket.z_m"),
+                )),
+                length: p.get("rocket.length_m"),
+            },
+            pulse: LaunchPulse {
+                friction_force: p.get("rocket.friction_n"),
+                pitch_moment: p.get("rocket.pitch_moment_nm"),
+                duration_us: (p.get("rocket.pulse_ms") * 1000.0).round() as u64,
+            },
+            muzzle_speed: p.get("rocket.muzzle_speed_mps"),
+            drag_per_mass: p.get("rocket.drag_per_mass"),
+        };
+        let rounds = p.get("launcher.rounds");
+        if rounds.fract() != 0.0 {
+            return Err(p.invalid("launcher.rounds", "must be a whole number"));
+        }
+        if rounds * rocket.rocket.mass >= 0.8 * airframe.mass {
+            return Err(p.invalid(
+                "launcher.rounds",
+                format!(
+                    "{rounds} rockets of {} kg would be most of the {} kg vehicle",
+                    rocket.rocket.mass, airframe.mass
+                ),
+            ));
+        }
+        let launcher = LauncherConfig {
+            rounds: rounds as u32,
+            max_speed: p.get("launcher.max_speed_mps"),
+            max_tilt: p.get("launcher.max_tilt_deg").to_radians(),
+        };
         Ok(Self {
+            rocket,
+            launcher,
             autopilot,
             battery,
             airframe,

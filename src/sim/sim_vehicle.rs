@@ -9,9 +9,9 @@ use nalgebra::Vector3;
 use super::clock::SimTime;
 use super::world::World;
 use crate::control::Estimate;
-use crate::dynamics::BodyState;
+use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, Shot, fly, separate};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
-use crate::vehicle::{Autopilot, GeoPoint};
+use crate::vehicle::{Autopilot, GeoPoint, Refusal, Severity};
 
 /// Air density for the battery's induced-power estimate, kg/m³.
 const AIR_DENSITY: f64 = 1.225;
@@ -42,6 +42,9 @@ pub struct SimVehicle {
     /// Where changed parameters persist (None: nowhere).
     state_file: Option<PathBuf>,
     params_dirty: bool,
+    /// The building the launcher aims at, if one is defined (scenarios define it).
+    facade: Option<Facade>,
+    last_impact: Option<Impact>,
 }
 
 impl SimVehicle {
@@ -82,6 +85,8 @@ impl SimVehicle {
             battery,
             state_file,
             params_dirty: false,
+            facade: None,
+            last_impact: None,
         })
     }
 
@@ -138,10 +143,102 @@ impl SimVehicle {
         })?;
         self.params = next;
         self.config = config;
-        self.world.apply_config(config);
+        // Rockets already fired stay fired: re-derive the airframe without them.
+        let mut applied = config;
+        applied.airframe = self.airframe_after_launches(&config)?;
+        applied.control.airframe = applied.airframe;
+        self.world.apply_config(applied);
         self.autopilot.set_config(&config);
         self.params_dirty = true;
         Ok(())
+    }
+
+    /// The airframe of `config` with the rockets fired so far removed.
+    fn airframe_after_launches(
+        &self,
+        config: &VehicleConfig,
+    ) -> Result<crate::dynamics::Airframe, String> {
+        let mut airframe = config.airframe;
+        let mut shift = Vector3::zeros();
+        let at_rest = BodyState::at_rest(Vector3::zeros(), 0.0);
+        for _ in 0..self.autopilot.launcher().fired() {
+            let rocket = Rocket {
+                position_frd: config.rocket.rocket.position_frd - shift,
+                ..config.rocket.rocket
+            };
+            let sep = separate(&airframe, &at_rest, &rocket).map_err(|e| e.to_string())?;
+            airframe = sep.airframe;
+            shift += sep.cg_shift_frd;
+        }
+        Ok(airframe)
+    }
+
+    /// The building the launcher aims at (None: impacts are not scored).
+    pub fn set_facade(&mut self, facade: Option<Facade>) {
+        self.facade = facade;
+    }
+
+    /// Where the last rocket went.
+    pub fn last_impact(&self) -> Option<&Impact> {
+        self.last_impact.as_ref()
+    }
+
+    /// MAV_CMD_DO_FIRE_ROCKET: checks the interlocks, then separates the rocket (mass, centre
+    /// of gravity, inertia; the controller is told), starts the friction pulse, and flies the
+    /// rocket from the muzzle to the facade to score it.
+    pub fn fire_rocket(&mut self) -> Result<(), Refusal> {
+        let estimate = self.world.estimate();
+        let round = self.autopilot.fire(self.world.time(), &estimate)?;
+        // Every round sits where the first did; the centre of gravity has moved since.
+        let shift = self.cg_shift_so_far();
+        let rc = self.config.rocket;
+        let rocket = Rocket {
+            position_frd: rc.rocket.position_frd - shift,
+            ..rc.rocket
+        };
+        let sep = self
+            .world
+            .launch(&rocket, &rc.pulse)
+            .map_err(|e| Refusal(format!("Fire: {e}")))?;
+        let attitude = self.world.plant().state().attitude;
+        let shot = Shot {
+            position: sep.rocket_position_ned,
+            velocity: sep.rocket_velocity_ned + attitude * Vector3::new(rc.muzzle_speed, 0.0, 0.0),
+            drag_per_mass: rc.drag_per_mass,
+            gravity: self.config.environment.gravity,
+        };
+        let loaded = self.autopilot.launcher().loaded();
+        self.autopilot.notify(
+            Severity::Notice,
+            format!("Rocket {round} fired, {loaded} left"),
+        );
+        if let Some(facade) = self.facade {
+            let impact = fly(&shot, &facade);
+            let text = match (impact.outcome, impact.miss_distance) {
+                (Outcome::ThroughWindow, Some(m)) => {
+                    format!("Rocket {round}: through the window, {m:.2} m from its centre")
+                }
+                (Outcome::HitWall, Some(m)) => {
+                    format!("Rocket {round}: hit the wall {m:.2} m from the window centre")
+                }
+                (Outcome::HitGround, _) => format!("Rocket {round}: fell short (ground)"),
+                _ => format!("Rocket {round}: missed the building"),
+            };
+            self.autopilot.notify(Severity::Notice, text);
+            self.last_impact = Some(impact);
+        } else {
+            self.autopilot.notify(
+                Severity::Info,
+                "No target facade defined: impact not scored",
+            );
+        }
+        Ok(())
+    }
+
+    /// How far the centre of gravity has moved since take-off, FRD (the arms moved the other way).
+    fn cg_shift_so_far(&self) -> Vector3<f64> {
+        let loaded = self.config.airframe.motors[0].position_frd;
+        loaded - self.world.plant().airframe().motors[0].position_frd
     }
 
     /// The overlay to persist, if parameters changed since the last call.

@@ -5,6 +5,7 @@
 use nalgebra::{Vector2, Vector3};
 
 use super::geo::{GeoPoint, LocalFrame};
+use super::launcher::Launcher;
 use super::mode::FlightMode;
 use crate::control::{Estimate, Setpoint, YawTarget};
 use crate::params::{AutopilotConfig, LandingConfig, VehicleConfig};
@@ -90,6 +91,7 @@ pub struct Autopilot {
     takeoff_pending: bool,
     landed_since: Option<SimTime>,
     was_landed: bool,
+    launcher: Launcher,
     events: Vec<Event>,
 }
 
@@ -118,6 +120,7 @@ impl Autopilot {
             takeoff_pending: false,
             landed_since: None,
             was_landed: true,
+            launcher: Launcher::new(config.launcher),
             events: Vec::new(),
         }
     }
@@ -127,6 +130,36 @@ impl Autopilot {
         self.config = config.autopilot;
         self.landing = config.landing;
         self.speed_down = config.control.limits.speed_down;
+        self.launcher.set_config(config.launcher);
+    }
+
+    pub fn launcher(&self) -> &Launcher {
+        &self.launcher
+    }
+
+    /// MAV_CMD_DO_ARM_LAUNCHER: arm (`on`) or make safe.
+    pub fn arm_launcher(&mut self, on: bool, landed: bool) -> Result<(), Refusal> {
+        self.launcher.arm(on, self.armed, landed)?;
+        self.say(
+            Severity::Notice,
+            if on {
+                "Launcher armed"
+            } else {
+                "Launcher safe"
+            },
+        );
+        Ok(())
+    }
+
+    /// MAV_CMD_DO_FIRE_ROCKET's interlocks: on success one round is used (its number is
+    /// returned) and the caller carries out the launch.
+    pub fn fire(&mut self, now: SimTime, estimate: &Estimate) -> Result<u32, Refusal> {
+        self.launcher.fire(now, estimate)
+    }
+
+    /// Tells the operator something (a STATUSTEXT).
+    pub fn notify(&mut self, severity: Severity, text: impl Into<String>) {
+        self.say(severity, text);
     }
 
     pub fn mode(&self) -> FlightMode {
@@ -456,6 +489,10 @@ impl Autopilot {
             return;
         }
         self.was_landed = true;
+        if self.launcher.is_armed() {
+            self.launcher.on_landed();
+            self.say(Severity::Notice, "Launcher safe (landed)");
+        }
         if !self.armed {
             return;
         }

@@ -190,6 +190,43 @@ impl Gcs {
         acks[0].result
     }
 
+    /// A COMMAND_LONG with a numeric id (also ids the dialect does not define) and the result
+    /// of its one ACK, read from the raw frame. Other messages go to the inbox as usual.
+    pub fn command_id(&mut self, id: u16, p: [f32; 7], confirmation: u8) -> u8 {
+        let mut c = command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, p);
+        c.confirmation = confirmation;
+        let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
+        bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
+        let len = bytes[1] as usize;
+        let crc = mavlink::calculate_crc(
+            &bytes[1..10 + len],
+            <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
+        );
+        bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+        for f in split_datagram(&bytes) {
+            self.core.handle(self.link, &f, &mut self.vehicle);
+        }
+        let mut results = Vec::new();
+        for out in self.core.take_outgoing() {
+            if out.link != self.link {
+                continue;
+            }
+            if out.bytes[7..10] == [77, 0, 0]
+                && u16::from_le_bytes([out.bytes[10], out.bytes[11]]) == id
+            {
+                results.push(out.bytes[12]);
+            } else {
+                for f in split_datagram(&out.bytes) {
+                    if let Some(m) = f.message {
+                        self.inbox.push(m);
+                    }
+                }
+            }
+        }
+        assert_eq!(results.len(), 1, "command {id}: {} acks", results.len());
+        results[0]
+    }
+
     pub fn set_mode(&mut self, custom_mode: u32) -> MavResult {
         self.command(
             MavCmd::MAV_CMD_DO_SET_MODE,

@@ -1,0 +1,104 @@
+//! The launch procedure operators train: the launcher is armed only with the vehicle armed,
+//! airborne and a round loaded; it fires only when armed and with the vehicle steady; it goes
+//! safe after the last round and on landing. Each refusal says which condition failed.
+
+use super::autopilot::Refusal;
+use crate::control::Estimate;
+use crate::params::LauncherConfig;
+use crate::sim::SimTime;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Launcher {
+    config: LauncherConfig,
+    loaded: u32,
+    armed: bool,
+    fired: u32,
+    last_fire: Option<SimTime>,
+}
+
+impl Launcher {
+    pub fn new(config: LauncherConfig) -> Self {
+        Self {
+            config,
+            loaded: config.rounds,
+            armed: false,
+            fired: 0,
+            last_fire: None,
+        }
+    }
+
+    /// New interlock limits (parameters set live); the magazine is not refilled.
+    pub fn set_config(&mut self, config: LauncherConfig) {
+        self.config = config;
+    }
+
+    pub fn loaded(&self) -> u32 {
+        self.loaded
+    }
+    pub fn fired(&self) -> u32 {
+        self.fired
+    }
+    pub fn is_armed(&self) -> bool {
+        self.armed
+    }
+    pub fn last_fire(&self) -> Option<SimTime> {
+        self.last_fire
+    }
+
+    /// Arms (`on`) or makes safe the launcher.
+    pub fn arm(&mut self, on: bool, vehicle_armed: bool, landed: bool) -> Result<(), Refusal> {
+        if !on {
+            self.armed = false;
+            return Ok(());
+        }
+        if !vehicle_armed {
+            return Err(Refusal("Launcher: vehicle not armed".into()));
+        }
+        if landed {
+            return Err(Refusal("Launcher: vehicle not airborne".into()));
+        }
+        if self.loaded == 0 {
+            return Err(Refusal("Launcher: no round loaded".into()));
+        }
+        self.armed = true;
+        Ok(())
+    }
+
+    /// Checks every firing interlock and, if all hold, uses one round. The caller then carries
+    /// out the launch.
+    pub fn fire(&mut self, now: SimTime, estimate: &Estimate) -> Result<u32, Refusal> {
+        if !self.armed {
+            return Err(Refusal("Fire: launcher not armed".into()));
+        }
+        if self.loaded == 0 {
+            return Err(Refusal("Fire: magazine empty".into()));
+        }
+        let speed = estimate.velocity.norm();
+        if speed > self.config.max_speed {
+            return Err(Refusal(format!(
+                "Fire: moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
+                self.config.max_speed
+            )));
+        }
+        let tilt = estimate.tilt();
+        if tilt > self.config.max_tilt {
+            return Err(Refusal(format!(
+                "Fire: tilted {:.1} deg (LNCH_MAX_TILT {:.1})",
+                tilt.to_degrees(),
+                self.config.max_tilt.to_degrees()
+            )));
+        }
+        self.loaded -= 1;
+        self.fired += 1;
+        self.last_fire = Some(now);
+        if self.loaded == 0 {
+            self.armed = false;
+        }
+        Ok(self.fired)
+    }
+
+    /// On the ground the launcher is always safe.
+    pub fn on_landed(&mut self) {
+        self.armed = false;
+    }
+}

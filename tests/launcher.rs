@@ -1,0 +1,175 @@
+//! The launch procedure over MAVLink: MAV_CMD_DO_ARM_LAUNCHER (50001) and
+//! MAV_CMD_DO_FIRE_ROCKET (50000) as plain numeric ids, every interlock refused with its reason,
+//! a retransmitted fire fired once, the magazine, NAMED_VALUE_INT, and the launch itself.
+#![allow(deprecated)]
+
+#[macro_use]
+mod common;
+
+use common::gcs::Gcs;
+use firedrone_sitl::dynamics::{Facade, Outcome};
+use mavlink::dialects::common::*;
+use nalgebra::Vector3;
+
+const FIRE: u16 = 50000;
+const ARM_LAUNCHER: u16 = 50001;
+const ACCEPTED: u8 = 0;
+const DENIED: u8 = 2;
+
+fn arm_launcher(g: &mut Gcs, on: bool) -> u8 {
+    g.command_id(
+        ARM_LAUNCHER,
+        [on as u8 as f32, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    )
+}
+
+fn fire(g: &mut Gcs, confirmation: u8) -> u8 {
+    g.command_id(FIRE, [0.0; 7], confirmation)
+}
+
+/// Every STATUSTEXT so far, joined (events go out with the next telemetry poll).
+fn last_text(g: &mut Gcs) -> String {
+    g.run(0.02);
+    Gcs::status_texts(&g.take()).join(" | ")
+}
+
+#[test]
+fn interlocks_refuse_with_their_reasons() {
+    let mut g = Gcs::new();
+    // On the ground and disarmed.
+    assert_eq!(arm_launcher(&mut g, true), DENIED);
+    assert!(last_text(&mut g).contains("not armed"));
+    g.set_mode(4);
+    g.arm();
+    g.take();
+    assert_eq!(arm_launcher(&mut g, true), DENIED);
+    assert!(last_text(&mut g).contains("not airborne"));
+    // Airborne, launcher safe: fire refused.
+    let mut g = Gcs::airborne(10.0);
+    assert_eq!(fire(&mut g, 0), DENIED);
+    assert!(last_text(&mut g).contains("launcher not armed"));
+    // Armed launcher but moving: refused with the speed.
+    assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
+    g.local_target(
+        MavFrame::MAV_FRAME_LOCAL_NED,
+        0x0DC7,
+        [0.0; 3],
+        [2.0, 0.0, 0.0],
+        0.0,
+    );
+    g.run(2.0);
+    g.take();
+    assert_eq!(fire(&mut g, 0), DENIED);
+    let t = last_text(&mut g);
+    assert!(t.contains("moving") && t.contains("LNCH_MAX_SPD"), "{t}");
+    assert_eq!(
+        g.vehicle.autopilot().launcher().loaded(),
+        1,
+        "a refused fire uses no round"
+    );
+    // An unknown tube is refused too.
+    assert_eq!(
+        g.command_id(FIRE, [3.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0),
+        DENIED
+    );
+}
+
+#[test]
+fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
+    let mut g = Gcs::airborne(32.0);
+    g.vehicle.set_facade(Some(Facade {
+        point: Vector3::new(3.0, 0.0, 0.0),
+        normal: Vector3::new(-1.0, 0.0, 0.0),
+        window_centre: Vector3::new(3.0, 0.0, -32.1),
+        window_width: 1.2,
+        window_height: 1.0,
+    }));
+    assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
+    g.run(1.0);
+    let values = only!(g.take(), NAMED_VALUE_INT);
+    let value = |n: &str| {
+        values
+            .iter()
+            .rev()
+            .find(|v| v.name.to_str().unwrap().trim_end_matches('\0') == n)
+            .unwrap()
+            .value
+    };
+    assert_eq!((value("ROCKETS"), value("LNCH_ARM")), (1, 1));
+    let mass_before = g.vehicle.world().plant().airframe().mass;
+    assert_eq!(fire(&mut g, 0), ACCEPTED);
+    assert_eq!(
+        fire(&mut g, 1),
+        ACCEPTED,
+        "the retransmission is answered again"
+    );
+    let mass_after = g.vehicle.world().plant().airframe().mass;
+    assert!(
+        (mass_before - mass_after - 1.4).abs() < 1e-12,
+        "fired once: {mass_before} → {mass_after}"
+    );
+    assert_eq!(
+        g.vehicle.world().controller().config().airframe.mass,
+        mass_after,
+        "the controller is told"
+    );
+    g.run(0.05); // events go out with the next telemetry poll
+    let texts = Gcs::status_texts(&g.take());
+    assert!(
+        texts.iter().any(|t| t.contains("Rocket 1 fired")),
+        "{texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t.contains("through the window")),
+        "{texts:?}"
+    );
+    let impact = g.vehicle.last_impact().expect("scored");
+    assert_eq!(impact.outcome, Outcome::ThroughWindow);
+    println!(
+        "impact {:.3} m from the window centre after {:.3} s",
+        impact.miss_distance.unwrap(),
+        impact.time
+    );
+    // The launcher went safe after the last round; a new fire is refused.
+    assert!(!g.vehicle.autopilot().launcher().is_armed());
+    g.run(1.2);
+    let values = only!(g.take(), NAMED_VALUE_INT);
+    let value = |n: &str| {
+        values
+            .iter()
+            .rev()
+            .find(|v| v.name.to_str().unwrap().trim_end_matches('\0') == n)
+            .unwrap()
+            .value
+    };
+    assert_eq!((value("ROCKETS"), value("LNCH_ARM")), (0, 0));
+    assert_eq!(fire(&mut g, 0), DENIED);
+    assert_eq!(arm_launcher(&mut g, true), DENIED);
+    assert!(last_text(&mut g).contains("no round loaded"));
+    // The vehicle recovers: back at the hold point within 0.1 m.
+    g.run(3.0);
+    assert!(
+        (g.position() - Vector3::new(0.0, 0.0, -32.0)).norm() < 0.1,
+        "{}",
+        g.position()
+    );
+    // A parameter change does not bring the rocket back.
+    g.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: 600.0,
+        target_system: 1,
+        target_component: 1,
+        param_id: "WPNAV_SPEED".into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    }));
+    assert!((g.vehicle.world().plant().airframe().mass - mass_after).abs() < 1e-12);
+}
+
+#[test]
+fn the_launcher_goes_safe_on_landing() {
+    let mut g = Gcs::airborne(5.0);
+    assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
+    g.set_mode(9);
+    g.run_until(30.0, |v| v.is_landed()).expect("landed");
+    assert!(!g.vehicle.autopilot().launcher().is_armed());
+}
