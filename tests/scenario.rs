@@ -80,7 +80,29 @@ fn paper_scenario_reaches_the_launch_point_within_tilt_limits() {
         rows.iter()
             .all(|r| r[col("roll_deg")].abs() < 30.0 && r[col("pitch_deg")].abs() < 30.0)
     );
-    assert!(rows.iter().all(|r| (r[col("mass_kg")] - 7.34).abs() < 1e-9));
+    // The launch: 7.34 kg before, 5.94 kg after, and the transient within the limits.
+    let launch = summary.launch.as_ref().expect("fired");
+    assert!((rows[0][col("mass_kg")] - 7.34).abs() < 1e-9);
+    assert!((last[col("mass_kg")] - 5.94).abs() < 1e-9);
+    let before: Vec<_> = rows
+        .iter()
+        .filter(|r| r[col("t_s")] < launch.time_s - 1e-6)
+        .collect();
+    assert!(
+        before
+            .iter()
+            .all(|r| (r[col("mass_kg")] - 7.34).abs() < 1e-9)
+    );
+    assert_eq!(
+        launch.impact.outcome,
+        firedrone_sitl::dynamics::Outcome::ThroughWindow
+    );
+    assert!(
+        launch.altitude_excursion_m <= 0.3
+            && launch.pitch_transient_deg <= 5.0
+            && launch.recovered_s <= 3.0,
+        "{launch:?}"
+    );
 }
 
 #[test]

@@ -14,7 +14,7 @@ use super::SimTime;
 use super::flight_log::{FlightLog, LOG_INTERVAL_US, LoggedTarget};
 use super::world::World;
 use crate::control::{Setpoint, YawTarget, wrap_pi};
-use crate::dynamics::BodyState;
+use crate::dynamics::{BodyState, Facade, Impact, Outcome, fly};
 use crate::frames::{
     ned_from_paper, ned_heading_from_paper_yaw, paper_euler_from_attitude, paper_from_ned,
     paper_yaw_from_ned_heading,
@@ -87,6 +87,8 @@ pub enum Step {
         #[serde(default = "default_tolerance_deg")]
         tolerance_deg: f64,
     },
+    /// Fire a rocket at the target once the vehicle is steady (LNCH_MAX_SPD, LNCH_MAX_TILT).
+    Fire,
     /// Descend where the vehicle is, touch down, disarm.
     Land,
 }
@@ -99,6 +101,7 @@ impl Step {
             Step::Hold { seconds } => format!("hold {seconds} s"),
             Step::FaceTarget { .. } => "face target".into(),
             Step::Yaw { yaw_deg, .. } => format!("yaw {yaw_deg}°"),
+            Step::Fire => "fire".into(),
             Step::Land => "land".into(),
         }
     }
@@ -120,7 +123,18 @@ pub struct Scenario {
     pub target: Option<Point>,
     /// Where the summary measures arrival, overshoot and hold error (paper frame).
     pub launch_point: Option<Point>,
+    /// A window centred on `target` in the building's wall, which is the vertical plane through
+    /// the target facing the launch point.
+    pub window: Option<Window>,
     pub steps: Vec<Step>,
+}
+
+/// The window's size, m.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Window {
+    pub width_m: f64,
+    pub height_m: f64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -186,6 +200,17 @@ impl Scenario {
                 s.z_m
             ));
         }
+        if let Some(w) = self.window
+            && !(w.width_m > 0.0
+                && w.height_m > 0.0
+                && w.width_m.is_finite()
+                && w.height_m.is_finite())
+        {
+            return Err(format!(
+                "key `window` = {} × {} m: both must be > 0",
+                w.width_m, w.height_m
+            ));
+        }
         for (name, p) in [("target", self.target), ("launch_point", self.launch_point)] {
             if let Some(p) = p {
                 for (axis, v) in [("x_m", p.x_m), ("y_m", p.y_m), ("z_m", p.z_m)] {
@@ -220,6 +245,16 @@ impl Scenario {
                 }
                 Step::Hold { seconds } if !(seconds >= 0.0 && seconds.is_finite()) => {
                     return Err(format!("key `{}` = {seconds}: must be ≥ 0", key("seconds")));
+                }
+                Step::Fire
+                    if self.target.is_none()
+                        || self.window.is_none()
+                        || self.launch_point.is_none() =>
+                {
+                    return Err(format!(
+                        "key `{}` = \"fire\": the scenario needs a [target], a [window] and a [launch_point]",
+                        key("do")
+                    ));
                 }
                 Step::FaceTarget { .. } if self.target.is_none() => {
                     return Err(format!(
@@ -271,8 +306,25 @@ pub struct Summary {
     pub max_abs_roll_deg: f64,
     pub max_abs_pitch_deg: f64,
     pub touchdown_speed_mps: Option<f64>,
+    pub launch: Option<LaunchReport>,
     pub steps: Vec<StepReport>,
 }
+
+/// What the launch did to the vehicle and where the rocket went.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LaunchReport {
+    pub time_s: f64,
+    pub impact: Impact,
+    /// Largest altitude error from the hold point after the launch, m.
+    pub altitude_excursion_m: f64,
+    /// Largest |pitch| after the launch (paper frame), degrees.
+    pub pitch_transient_deg: f64,
+    /// Time after the launch when the vehicle was last more than 0.1 m from the hold point, s.
+    pub recovered_s: f64,
+}
+
+/// Distance from the hold point that counts as recovered after the launch, m.
+const RECOVERED_M: f64 = 0.1;
 
 /// Distance from the launch point that counts as having reached it, m.
 const ARRIVAL_RADIUS_M: f64 = 0.3;
@@ -311,9 +363,26 @@ pub fn run<W: Write>(
         max_abs_roll_deg: 0.0,
         max_abs_pitch_deg: 0.0,
         touchdown_speed_mps: None,
+        launch: None,
         steps: Vec::new(),
     };
     let mut step_entered = false;
+    let mut launched: Option<(SimTime, Vector3<f64>)> = None;
+    // The wall: the vertical plane through the target, facing the launch point.
+    let facade = match (aim, launch, scenario.window) {
+        (Some(t), Some(l), Some(w)) => {
+            let mut normal = l - t;
+            normal.z = 0.0;
+            normal.try_normalize(1e-9).map(|normal| Facade {
+                point: t,
+                normal,
+                window_centre: t,
+                window_width: w.width_m,
+                window_height: w.height_m,
+            })
+        }
+        _ => None,
+    };
 
     loop {
         let now = world.time();
@@ -353,7 +422,7 @@ pub fn run<W: Write>(
                     heading = ned_heading_from_paper_yaw(yaw_deg.to_radians())
                 }
                 Step::Land => at_launch_since = None,
-                Step::Hold { .. } => {}
+                Step::Hold { .. } | Step::Fire => {}
             }
         }
 
@@ -390,6 +459,26 @@ pub fn run<W: Write>(
             Step::FaceTarget { tolerance_deg } | Step::Yaw { tolerance_deg, .. } => {
                 wrap_pi(heading - estimate.heading()).abs() <= tolerance_deg.to_radians()
                     && estimate.rate.z.abs() < TURN_DONE_RATE
+            }
+            Step::Fire => {
+                // An operator fires once the vehicle is steady.
+                let lim = world.config().launcher;
+                let steady =
+                    estimate.velocity.norm() <= lim.max_speed && estimate.tilt() <= lim.max_tilt;
+                if steady && let Some(facade) = facade {
+                    let (_, shot) = world
+                        .fire()
+                        .map_err(|e| std::io::Error::other(e.to_string()))?;
+                    summary.launch = Some(LaunchReport {
+                        time_s: now.as_secs_f64(),
+                        impact: fly(&shot, &facade),
+                        altitude_excursion_m: 0.0,
+                        pitch_transient_deg: 0.0,
+                        recovered_s: 0.0,
+                    });
+                    launched = Some((now, target));
+                }
+                steady
             }
             Step::Land => {
                 if world.is_landed() {
@@ -444,6 +533,20 @@ pub fn run<W: Write>(
             *worst = worst.max(v);
         }
         let s = world.plant().state();
+        if let (Some((at, hold)), Some(report)) = (launched, summary.launch.as_mut())
+            && !matches!(step, Step::Land)
+        {
+            let off = s.position - hold;
+            report.altitude_excursion_m = report.altitude_excursion_m.max(off.z.abs());
+            let pitch = paper_euler_from_attitude(&s.attitude)
+                .pitch
+                .to_degrees()
+                .abs();
+            report.pitch_transient_deg = report.pitch_transient_deg.max(pitch);
+            if off.norm() > RECOVERED_M {
+                report.recovered_s = world.time().micros_since(at) as f64 * 1e-6;
+            }
+        }
         summary.max_tilt_deg = summary
             .max_tilt_deg
             .max(world.estimate().tilt().to_degrees());
@@ -452,7 +555,9 @@ pub fn run<W: Write>(
             if summary.launch_point_reached_s.is_none() && off.norm() <= ARRIVAL_RADIUS_M {
                 summary.launch_point_reached_s = Some(world.time().as_secs_f64());
             }
+            // Overshoot of the approach: up to the launch (its kick is reported on its own).
             if !matches!(step, Step::Land)
+                && launched.is_none()
                 && let (Some(d), Some(o)) = (approach, summary.overshoot_m.as_mut())
             {
                 *o = o.max(off.dot(&d));
@@ -503,6 +608,24 @@ impl Summary {
             "  touchdown speed         {}\n",
             opt(self.touchdown_speed_mps, "m/s")
         );
+        if let Some(l) = &self.launch {
+            let outcome = match l.impact.outcome {
+                Outcome::ThroughWindow => "through the window",
+                Outcome::HitWall => "hit the wall",
+                Outcome::HitGround => "fell short",
+                Outcome::Missed => "missed",
+            };
+            s += &format!("  launch at               {:.2} s\n", l.time_s);
+            s += &format!(
+                "  rocket                  {outcome}, {} from the window centre, after {:.3} s\n",
+                opt(l.impact.miss_distance, "m"),
+                l.impact.time
+            );
+            s += &format!(
+                "  launch transient        altitude {:.3} m, pitch {:.2} deg, within 0.1 m after {:.2} s\n",
+                l.altitude_excursion_m, l.pitch_transient_deg, l.recovered_s
+            );
+        }
         s += "  steps:\n";
         for r in &self.steps {
             let end = r.end_s.map_or("—".to_string(), |e| format!("{e:.2}"));

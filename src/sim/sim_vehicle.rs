@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use super::clock::SimTime;
 use super::world::World;
 use crate::control::Estimate;
-use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, Shot, fly, separate};
+use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
 use crate::vehicle::{Autopilot, GeoPoint, Refusal, Severity};
 
@@ -189,24 +189,10 @@ impl SimVehicle {
     pub fn fire_rocket(&mut self) -> Result<(), Refusal> {
         let estimate = self.world.estimate();
         let round = self.autopilot.fire(self.world.time(), &estimate)?;
-        // Every round sits where the first did; the centre of gravity has moved since.
-        let shift = self.cg_shift_so_far();
-        let rc = self.config.rocket;
-        let rocket = Rocket {
-            position_frd: rc.rocket.position_frd - shift,
-            ..rc.rocket
-        };
-        let sep = self
+        let (_, shot) = self
             .world
-            .launch(&rocket, &rc.pulse)
+            .fire()
             .map_err(|e| Refusal(format!("Fire: {e}")))?;
-        let attitude = self.world.plant().state().attitude;
-        let shot = Shot {
-            position: sep.rocket_position_ned,
-            velocity: sep.rocket_velocity_ned + attitude * Vector3::new(rc.muzzle_speed, 0.0, 0.0),
-            drag_per_mass: rc.drag_per_mass,
-            gravity: self.config.environment.gravity,
-        };
         let loaded = self.autopilot.launcher().loaded();
         self.autopilot.notify(
             Severity::Notice,
@@ -233,12 +219,6 @@ impl SimVehicle {
             );
         }
         Ok(())
-    }
-
-    /// How far the centre of gravity has moved since take-off, FRD (the arms moved the other way).
-    fn cg_shift_so_far(&self) -> Vector3<f64> {
-        let loaded = self.config.airframe.motors[0].position_frd;
-        loaded - self.world.plant().airframe().motors[0].position_frd
     }
 
     /// The overlay to persist, if parameters changed since the last call.

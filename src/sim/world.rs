@@ -6,7 +6,8 @@ use nalgebra::Vector4;
 use super::clock::SimTime;
 use crate::control::{ControlOutput, Estimate, FlightController, Setpoint, YawTarget};
 use crate::dynamics::{
-    BodyState, ExternalWrench, LaunchPulse, Plant, Rocket, Separation, SeparationError, separate,
+    BodyState, ExternalWrench, LaunchPulse, Plant, Rocket, Separation, SeparationError, Shot,
+    separate,
 };
 use crate::params::VehicleConfig;
 use crate::vehicle::LandDetector;
@@ -23,6 +24,9 @@ pub struct World {
     output: Option<ControlOutput>,
     /// The launch pulse's wrench and when it ends, while the rocket is in the tube.
     pulse: Option<(ExternalWrench, SimTime)>,
+    /// How far launches have moved the centre of gravity, body FRD (every round sits where
+    /// the first did, so later rounds are that much further from it).
+    cg_shift: nalgebra::Vector3<f64>,
 }
 
 impl World {
@@ -42,6 +46,7 @@ impl World {
             setpoint,
             output: None,
             pulse: None,
+            cg_shift: nalgebra::Vector3::zeros(),
             config,
         }
     }
@@ -169,7 +174,29 @@ impl World {
         self.config.control.airframe = sep.airframe;
         self.pulse = (pulse.duration_us > 0)
             .then(|| (pulse.wrench(), self.time.after_micros(pulse.duration_us)));
+        self.cg_shift += sep.cg_shift_frd;
         Ok(sep)
+    }
+
+    /// Fires the configured rocket (`VehicleConfig::rocket`): the launch, and the rocket as it
+    /// leaves the muzzle at the muzzle speed along x_b. Every round sits where the first did,
+    /// so later rounds are measured from the centre of gravity as it has moved.
+    pub fn fire(&mut self) -> Result<(Separation, Shot), SeparationError> {
+        let rc = self.config.rocket;
+        let rocket = Rocket {
+            position_frd: rc.rocket.position_frd - self.cg_shift,
+            ..rc.rocket
+        };
+        let sep = self.launch(&rocket, &rc.pulse)?;
+        let attitude = self.plant.state().attitude;
+        let shot = Shot {
+            position: sep.rocket_position_ned,
+            velocity: sep.rocket_velocity_ned
+                + attitude * nalgebra::Vector3::new(rc.muzzle_speed, 0.0, 0.0),
+            drag_per_mass: rc.drag_per_mass,
+            gravity: self.config.environment.gravity,
+        };
+        Ok((sep, shot))
     }
 
     /// Steps until `duration_us` of simulated time has passed.
