@@ -24,6 +24,20 @@ fn arm_launcher(g: &mut Gcs, on: bool) -> u8 {
     )
 }
 
+/// The latest NAMED_VALUE_INT ROCKETS and LNCH_ARM in the inbox (which is emptied).
+fn launcher_values(g: &mut Gcs) -> (i32, i32) {
+    let values = only!(g.take(), NAMED_VALUE_INT);
+    let value = |n: &str| {
+        values
+            .iter()
+            .rev()
+            .find(|v| v.name.to_str().unwrap().trim_end_matches('\0') == n)
+            .unwrap()
+            .value
+    };
+    (value("ROCKETS"), value("LNCH_ARM"))
+}
+
 fn fire(g: &mut Gcs, confirmation: u8) -> u8 {
     g.command_id(FIRE, [0.0; 7], confirmation)
 }
@@ -87,16 +101,8 @@ fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
     }));
     assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
     g.run(1.0);
-    let values = only!(g.take(), NAMED_VALUE_INT);
-    let value = |n: &str| {
-        values
-            .iter()
-            .rev()
-            .find(|v| v.name.to_str().unwrap().trim_end_matches('\0') == n)
-            .unwrap()
-            .value
-    };
-    assert_eq!((value("ROCKETS"), value("LNCH_ARM")), (1, 1));
+    let (rockets, armed) = launcher_values(&mut g);
+    assert_eq!((rockets, armed), (1, 1));
     let mass_before = g.vehicle.world().plant().airframe().mass;
     assert_eq!(fire(&mut g, 0), ACCEPTED);
     assert_eq!(
@@ -134,16 +140,8 @@ fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
     // The launcher went safe after the last round; a new fire is refused.
     assert!(!g.vehicle.autopilot().launcher().is_armed());
     g.run(1.2);
-    let values = only!(g.take(), NAMED_VALUE_INT);
-    let value = |n: &str| {
-        values
-            .iter()
-            .rev()
-            .find(|v| v.name.to_str().unwrap().trim_end_matches('\0') == n)
-            .unwrap()
-            .value
-    };
-    assert_eq!((value("ROCKETS"), value("LNCH_ARM")), (0, 0));
+    let (rockets, armed) = launcher_values(&mut g);
+    assert_eq!((rockets, armed), (0, 0));
     assert_eq!(fire(&mut g, 0), DENIED);
     assert_eq!(arm_launcher(&mut g, true), DENIED);
     assert!(last_text(&mut g).contains("no round loaded"));

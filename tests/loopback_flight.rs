@@ -8,34 +8,20 @@ mod common;
 
 use std::io::{Read, Write};
 use std::net::{TcpStream, UdpSocket};
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use common::gcs::{HOME, command_long};
-use common::sitl::{Sitl, free_port};
+use common::sitl::{Sitl, free_port, run_command};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode};
 use firedrone_sitl::vehicle::LocalFrame;
 use mavlink::dialects::common::*;
 use nalgebra::Vector3;
 
-fn port() -> u16 {
-    free_port()
-}
-
 fn start(tcp: u16, udp: u16, state: &std::path::Path, wipe: bool) -> Sitl {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"));
-    c.args(["run", "--out", "none", "--speedup", "10"])
+    let mut c = run_command(state);
+    c.args(["--out", "none", "--speedup", "10"])
         .arg(format!("--listen=tcp:127.0.0.1:{tcp}"))
-        .arg(format!("--listen=udp:127.0.0.1:{udp}"))
-        .arg("--base-params")
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/params/firedrone.toml"
-        ))
-        .arg("--state-dir")
-        .arg(state)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
+        .arg(format!("--listen=udp:127.0.0.1:{udp}"));
     if wipe {
         c.arg("--wipe");
     }
@@ -190,7 +176,7 @@ impl Gcs {
 #[test]
 fn guided_flight_over_tcp_with_parameters_surviving_a_restart() {
     let state = tempfile::tempdir().unwrap();
-    let (tcp, udp) = (port(), port());
+    let (tcp, udp) = (free_port(), free_port());
     let sitl = start(tcp, udp, state.path(), true);
     let mut g = Gcs::connect(tcp);
 

@@ -70,16 +70,7 @@ fn default_streams_flow_without_asking() {
     ] {
         assert!(count(id) >= min, "message {id}: {} in 2 s", count(id));
     }
-    let sys = msgs
-        .iter()
-        .find_map(|m| {
-            if let MavMessage::SYS_STATUS(s) = m {
-                Some(s.clone())
-            } else {
-                None
-            }
-        })
-        .unwrap();
+    let sys = only!(&msgs, SYS_STATUS)[0].clone();
     let prearm = MavSysStatusSensor::from_bits_retain(268_435_456);
     assert!(
         sys.onboard_control_sensors_health.contains(prearm)
@@ -88,16 +79,7 @@ fn default_streams_flow_without_asking() {
                 .contains(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS)
     );
     assert!(sys.voltage_battery > 25_000);
-    let gps = msgs
-        .iter()
-        .find_map(|m| {
-            if let MavMessage::GPS_RAW_INT(s) = m {
-                Some(s.clone())
-            } else {
-                None
-            }
-        })
-        .unwrap();
+    let gps = only!(&msgs, GPS_RAW_INT)[0].clone();
     assert_eq!(gps.fix_type, GpsFixType::GPS_FIX_TYPE_3D_FIX);
     assert_eq!(gps.lat, -353632610);
 }
@@ -143,15 +125,7 @@ fn unknown_and_undefined_commands_are_unsupported_not_silent() {
         MavResult::MAV_RESULT_UNSUPPORTED
     );
     // A command id no dialect defines: the crate cannot decode it; the ACK must still come.
-    let c = g.command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, [0.0; 7]);
-    let mut bytes = encode(255, 190, 9, &MavMessage::COMMAND_LONG(c));
-    bytes[10 + 28..10 + 30].copy_from_slice(&31999u16.to_le_bytes());
-    let len = bytes[1] as usize;
-    let crc = mavlink::calculate_crc(
-        &bytes[1..10 + len],
-        <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
-    );
-    bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+    let bytes = common::gcs::command_frame_with_id(31999, [0.0; 7], 0);
     // The ACK's command id (31999) is outside the dialect too, so read it from the raw frame.
     for f in firedrone_sitl::mavlink::codec::split_datagram(&bytes) {
         g.core.handle(g.link, &f, &mut g.vehicle);
@@ -945,15 +919,7 @@ fn any_command_with_any_parameters_gets_exactly_one_ack_and_no_panic() {
         if id == 246 {
             p[0] = 0.0; // do not reboot the vehicle under test
         }
-        let c = g.command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, p);
-        let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
-        bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
-        let len = bytes[1] as usize;
-        let crc = mavlink::calculate_crc(
-            &bytes[1..10 + len],
-            <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
-        );
-        bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+        let bytes = common::gcs::command_frame_with_id(id, p, 0);
         for f in firedrone_sitl::mavlink::codec::split_datagram(&bytes) {
             g.core.handle(g.link, &f, &mut g.vehicle);
         }

@@ -6,34 +6,21 @@ mod common;
 
 use std::io::{Read, Write};
 use std::net::{TcpStream, UdpSocket};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::sitl::{Sitl, free_port};
+use common::sitl::{Sitl, free_port, run_command};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode, split_datagram};
 use mavlink::dialects::common::*;
 
-fn free_tcp_port() -> u16 {
-    free_port()
-}
-
 fn start(args: &[String], state: &std::path::Path) -> Sitl {
-    let child = Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"))
-        .arg("run")
-        .args(args)
-        .arg("--base-params")
-        .arg(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/params/firedrone.toml"
-        ))
-        .arg("--state-dir")
-        .arg(state)
-        .arg("--wipe")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("binary starts");
-    Sitl(child)
+    Sitl(
+        run_command(state)
+            .args(args)
+            .arg("--wipe")
+            .spawn()
+            .expect("binary starts"),
+    )
 }
 
 fn request_version() -> Vec<u8> {
@@ -82,7 +69,7 @@ fn udp_out_udp_listen_and_tcp_clients_at_once_survive_a_flood() {
     let state = tempfile::tempdir().unwrap();
     let out_port = free_port();
     let udp_port = free_port();
-    let tcp_port = free_tcp_port();
+    let tcp_port = free_port();
     let out = UdpSocket::bind(("127.0.0.1", out_port)).unwrap();
     let _sitl = start(
         &[

@@ -193,16 +193,7 @@ impl Gcs {
     /// A COMMAND_LONG with a numeric id (also ids the dialect does not define) and the result
     /// of its one ACK, read from the raw frame. Other messages go to the inbox as usual.
     pub fn command_id(&mut self, id: u16, p: [f32; 7], confirmation: u8) -> u8 {
-        let mut c = command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, p);
-        c.confirmation = confirmation;
-        let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
-        bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
-        let len = bytes[1] as usize;
-        let crc = mavlink::calculate_crc(
-            &bytes[1..10 + len],
-            <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
-        );
-        bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+        let bytes = command_frame_with_id(id, p, confirmation);
         for f in split_datagram(&bytes) {
             self.core.handle(self.link, &f, &mut self.vehicle);
         }
@@ -296,6 +287,22 @@ impl Gcs {
             },
         ));
     }
+}
+
+/// A COMMAND_LONG frame carrying any numeric command id, also ids the dialect does not define
+/// (encoded with a stand-in id, then the real one written in and the CRC recomputed).
+pub fn command_frame_with_id(id: u16, p: [f32; 7], confirmation: u8) -> Vec<u8> {
+    let mut c = command_long(MavCmd::MAV_CMD_NAV_WAYPOINT, p);
+    c.confirmation = confirmation;
+    let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
+    bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
+    let len = bytes[1] as usize;
+    let crc = mavlink::calculate_crc(
+        &bytes[1..10 + len],
+        <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
+    );
+    bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
+    bytes
 }
 
 /// A COMMAND_LONG to system 1, component 1.

@@ -1,7 +1,8 @@
 //! The binary as a child process, and free loopback ports, for the socket tests.
 #![allow(dead_code)]
 
-use std::process::Child;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
 
 /// Kills the simulator when dropped, so a failing test leaves no process behind.
 pub struct Sitl(pub Child);
@@ -20,4 +21,21 @@ pub fn free_port() -> u16 {
         .local_addr()
         .unwrap()
         .port()
+}
+
+/// `firedrone-sitl run` with the repository's parameters, state in `state`, output discarded;
+/// the caller adds the links and options.
+pub fn run_command(state: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"));
+    c.arg("run")
+        .arg("--base-params")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/params/firedrone.toml"
+        ))
+        .arg("--state-dir")
+        .arg(state)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
+    c
 }
