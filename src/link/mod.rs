@@ -57,6 +57,14 @@ impl Speedup {
         }
     }
 
+    /// The speedup to plan telemetry with before one is measured (`max` is measured each second).
+    fn expected(self) -> f64 {
+        match self {
+            Speedup::Factor(f) => f,
+            Speedup::Max => 1000.0,
+        }
+    }
+
     fn from_param(x: f64) -> Self {
         if x > 0.0 {
             Speedup::Factor(x)
@@ -221,10 +229,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     let mut wall0 = Instant::now();
     let mut sim0 = vehicle.time();
     let mut speedup = Speedup::from_param(vehicle.config().sim.speedup);
-    core.set_wall_speedup(match speedup {
-        Speedup::Factor(f) => f,
-        Speedup::Max => 1000.0, // until measured
-    });
+    core.set_wall_speedup(speedup.expected());
     let mut last_aging = Instant::now();
     loop {
         // 1. Frames that have arrived (bounded per turn).
@@ -250,10 +255,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
             speedup = wanted;
             wall0 = Instant::now();
             sim0 = vehicle.time();
-            core.set_wall_speedup(match speedup {
-                Speedup::Factor(f) => f,
-                Speedup::Max => 1000.0, // until measured
-            });
+            core.set_wall_speedup(speedup.expected());
         }
         let target = match speedup {
             Speedup::Factor(f) => {
