@@ -3,51 +3,9 @@
 
 use std::path::PathBuf;
 
-/// The target this test runs on (so that `cargo metadata` needs only packages already here).
-fn host_triple() -> String {
-    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
-    let out = std::process::Command::new(rustc)
-        .arg("-vV")
-        .output()
-        .expect("rustc -vV");
-    String::from_utf8_lossy(&out.stdout)
-        .lines()
-        .find_map(|l| l.strip_prefix("host: ").map(str::to_string))
-        .expect("rustc names its host")
-}
-
-/// The mavlink crate's own message definitions, found through `cargo metadata`.
+/// The mavlink crate's own message definitions (the dialect crate's build script found them).
 fn shipped_dialects() -> Vec<PathBuf> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let out = std::process::Command::new(cargo)
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--offline",
-            "--filter-platform",
-        ])
-        .arg(host_triple())
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo metadata runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let manifest = meta["packages"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|p| p["name"] == "mavlink")
-        .and_then(|p| p["manifest_path"].as_str())
-        .expect("the mavlink package");
-    let dir = PathBuf::from(manifest)
-        .parent()
-        .unwrap()
-        .join("mavlink/message_definitions/v1.0");
+    let dir = PathBuf::from(firedrone_sitl::mavlink::dialect::SHIPPED_DEFINITIONS);
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
         .map(|e| e.unwrap().path())
@@ -137,4 +95,11 @@ fn the_dialect_declares_what_the_vehicle_handles() {
         ]
     );
     assert_eq!(messages, vec![50100]);
+    // The generated bindings know them (as do, through common.xml, the standard messages).
+    use firedrone_sitl::mavlink::dialect::{LAUNCHER_STATUS_DATA, MavCmd};
+    use mavlink::MessageData;
+    assert_eq!(MavCmd::MAV_CMD_DO_FIRE_ROCKET as u32, 50000);
+    assert_eq!(MavCmd::MAV_CMD_DO_ARM_LAUNCHER as u32, 50001);
+    assert_eq!(LAUNCHER_STATUS_DATA::ID, 50100);
+    assert_eq!(MavCmd::MAV_CMD_NAV_TAKEOFF as u32, 22);
 }

@@ -8,7 +8,7 @@ mod common;
 
 use common::gcs::Gcs;
 use firedrone_sitl::dynamics::{Facade, Outcome};
-use mavlink::dialects::common::*;
+use firedrone_sitl::mavlink::dialect::*;
 use nalgebra::Vector3;
 
 const FIRE: u16 = 50000;

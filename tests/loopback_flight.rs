@@ -13,8 +13,8 @@ use std::time::{Duration, Instant};
 use common::gcs::{HOME, command_long};
 use common::sitl::{Sitl, free_port, run_command};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode};
+use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::vehicle::LocalFrame;
-use mavlink::dialects::common::*;
 use nalgebra::Vector3;
 
 fn start(tcp: u16, udp: u16, state: &std::path::Path, wipe: bool) -> Sitl {

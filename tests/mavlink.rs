@@ -7,10 +7,10 @@ mod common;
 
 use common::gcs::{Gcs, HOME};
 use firedrone_sitl::mavlink::codec::encode;
+use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::params::index_of_mav_name;
 use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::vehicle::{FlightMode, LocalFrame};
-use mavlink::dialects::common::*;
 use nalgebra::Vector3;
 
 const ACCEPTED: MavResult = MavResult::MAV_RESULT_ACCEPTED;

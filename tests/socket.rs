@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use common::sitl::{Sitl, free_port, run_command};
 use firedrone_sitl::mavlink::codec::{FrameSplitter, encode, split_datagram};
-use mavlink::dialects::common::*;
+use firedrone_sitl::mavlink::dialect::*;
 
 fn start(args: &[String], state: &std::path::Path) -> Sitl {
     Sitl(

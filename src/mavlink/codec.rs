@@ -2,7 +2,7 @@
 //! crate, and encode outgoing messages as MAVLink 2. Bounded: a stream buffer never holds more
 //! than `MAX_BUFFER` bytes, whatever arrives.
 
-use mavlink::dialects::common::MavMessage;
+use crate::mavlink::dialect::MavMessage;
 use mavlink::{MAVLinkV2MessageRaw, MavHeader, MavlinkVersion, Message};
 
 /// Longest MAVLink frame (v2 with signature).
@@ -103,8 +103,8 @@ fn decode(bytes: &[u8]) -> Option<Frame> {
 
 /// Encoded (untrimmed) payload length of a message id this dialect knows.
 fn encoded_len(message_id: u32) -> Option<usize> {
+    use crate::mavlink::dialect::*;
     use mavlink::MessageData;
-    use mavlink::dialects::common::*;
     Some(match message_id {
         COMMAND_LONG_DATA::ID => COMMAND_LONG_DATA::ENCODED_LEN,
         COMMAND_INT_DATA::ID => COMMAND_INT_DATA::ENCODED_LEN,
@@ -133,10 +133,10 @@ pub fn encode_command_ack(
     component_id: u8,
     sequence: u8,
     command_id: u16,
-    ack: &mavlink::dialects::common::COMMAND_ACK_DATA,
+    ack: &crate::mavlink::dialect::COMMAND_ACK_DATA,
 ) -> Vec<u8> {
+    use crate::mavlink::dialect::COMMAND_ACK_DATA;
     use mavlink::MessageData;
-    use mavlink::dialects::common::COMMAND_ACK_DATA;
     let mut bytes = encode(
         system_id,
         component_id,

@@ -8,8 +8,8 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
+use crate::mavlink::dialect::*;
 use mavlink::MessageData;
-use mavlink::dialects::common::*;
 use nalgebra::{Rotation3, Vector3};
 
 use super::codec::{Frame, encode, encode_command_ack};
@@ -53,10 +53,9 @@ const RECENT_COMMANDS: usize = 32;
 const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
-/// The launcher's commands (mavlink/firedrone.xml will define them; no shipped dialect uses
-/// these ids).
-pub const MAV_CMD_DO_FIRE_ROCKET: u16 = 50000;
-pub const MAV_CMD_DO_ARM_LAUNCHER: u16 = 50001;
+/// The launcher's commands (mavlink/firedrone.xml; no shipped dialect uses these ids).
+pub const MAV_CMD_DO_FIRE_ROCKET: u16 = MavCmd::MAV_CMD_DO_FIRE_ROCKET as u16;
+pub const MAV_CMD_DO_ARM_LAUNCHER: u16 = MavCmd::MAV_CMD_DO_ARM_LAUNCHER as u16;
 /// Largest horizontal speed a command may ask for (WPNAV_SPEED's range), m/s.
 const MAX_COMMANDED_SPEED: f64 = 50.0;
 /// MAVLink FTP: the NAK opcode and the "file not found" error code.
@@ -411,11 +410,9 @@ impl MavlinkVehicle {
         }
     }
 
-    /// A frame the dialect could not decode: a command with an id it does not define still gets
-    /// its COMMAND_ACK (UNSUPPORTED); anything else is ignored.
-    /// A command frame the dialect could not decode (an id it does not define, such as the
-    /// launcher's 50000 and 50001): its fields are read by offset from the zero-filled payload
-    /// and it is handled like any other command. Anything else undecodable is ignored.
+    /// A command frame the dialect could not decode (an id it does not define): its fields are
+    /// read by offset from the zero-filled payload and it is handled like any other command, so
+    /// it gets its COMMAND_ACK (UNSUPPORTED). Anything else undecodable is ignored.
     fn handle_undecodable(
         &mut self,
         link: LinkId,

@@ -4,6 +4,7 @@
 
 pub mod codec;
 pub mod core;
+pub mod dialect;
 pub mod identity;
 pub mod streams;
 pub mod telemetry;

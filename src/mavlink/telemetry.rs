@@ -1,6 +1,6 @@
 //! Builds the telemetry messages from the vehicle's state (wire units: mm, cm/s, cdeg, e7).
 
-use mavlink::dialects::common::*;
+use crate::mavlink::dialect::*;
 
 use super::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
 use super::streams as id;

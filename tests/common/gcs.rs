@@ -6,9 +6,9 @@ use std::path::PathBuf;
 
 use firedrone_sitl::mavlink::codec::{encode, split_datagram};
 use firedrone_sitl::mavlink::core::{LinkId, MavlinkVehicle};
+use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::vehicle::GeoPoint;
-use mavlink::dialects::common::*;
 
 pub const HOME: GeoPoint = GeoPoint {
     lat_deg: -35.363261,
@@ -329,7 +329,7 @@ macro_rules! only {
         $msgs
             .into_iter()
             .filter_map(|m| match m {
-                mavlink::dialects::common::MavMessage::$kind(x) => Some(x),
+                firedrone_sitl::mavlink::dialect::MavMessage::$kind(x) => Some(x),
                 _ => None,
             })
             .collect::<Vec<_>>()
