@@ -63,6 +63,10 @@ struct RunArgs {
     /// Forget the persisted parameters before starting.
     #[arg(long)]
     wipe: bool,
+    /// Score rockets against this scenario's building and window (its target, launch_point and
+    /// window; paper frame with its origin at home: x north, y west, z up).
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
     /// Allow listening on addresses other than loopback (reachable from other hosts).
     #[arg(long = "allow-remote")]
     allow_remote: bool,
@@ -174,6 +178,15 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut files = vec![args.base_params.clone()];
     files.extend(args.params.iter().cloned());
     let mut vehicle = SimVehicle::new(files, Some(state_file), origin, heading.to_radians())?;
+    if let Some(file) = &args.scenario {
+        let facade = Scenario::load(file)?.facade().ok_or_else(|| {
+            format!(
+                "{}: no building to score against (needs target, launch_point and window)",
+                file.display()
+            )
+        })?;
+        vehicle.set_facade(Some(facade));
+    }
     let speedup = firedrone_sitl::params::index_of("sim.speedup").expect("registry has speedup");
     vehicle.set_param(speedup, args.speedup.as_param())?;
     if args.instance > 0 {

@@ -121,7 +121,17 @@ fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
         "the controller is told"
     );
     g.run(0.05); // events go out with the next telemetry poll
-    let texts = Gcs::status_texts(&g.take());
+    let frames = g.take();
+    let texts = Gcs::status_texts(&frames);
+    // The dialect's LAUNCHER_STATUS goes out at once with the new state and the score.
+    let status = only!(frames, LAUNCHER_STATUS)
+        .pop()
+        .expect("LAUNCHER_STATUS after the launch");
+    assert_eq!(
+        (status.rounds_loaded, status.armed, status.through_window),
+        (0, 0, 1)
+    );
+    assert!(status.last_launch_usec > 0);
     assert!(
         texts.iter().any(|t| t.contains("Rocket 1 fired")),
         "{texts:?}"
@@ -132,6 +142,11 @@ fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
     );
     let impact = g.vehicle.last_impact().expect("scored");
     assert_eq!(impact.outcome, Outcome::ThroughWindow);
+    assert!((f64::from(status.miss_distance) - impact.miss_distance.unwrap()).abs() < 1e-5);
+    assert!(
+        (f64::from(status.impact_x) - impact.point.x).abs() < 1e-4,
+        "{status:?}"
+    );
     println!(
         "impact {:.3} m from the window centre after {:.3} s",
         impact.miss_distance.unwrap(),

@@ -85,6 +85,8 @@ pub struct MavlinkVehicle {
     reboot_requested: bool,
     /// Mode and armed state in the last heartbeat: a change is announced at once.
     announced: Option<(FlightMode, bool)>,
+    /// Rounds loaded, launcher armed and launches so far, as last sent: a change is sent at once.
+    launcher_announced: Option<(u32, bool, u32)>,
     /// Stream intervals are stretched by this factor (1 up to 10× real time; see
     /// `set_wall_speedup`).
     stream_scale: u64,
@@ -100,6 +102,7 @@ impl MavlinkVehicle {
             outbox: Vec::new(),
             reboot_requested: false,
             announced: None,
+            launcher_announced: None,
             stream_scale: 1,
             unix_epoch_us,
         }
@@ -202,6 +205,15 @@ impl MavlinkVehicle {
             self.broadcast(sysid, &telemetry::heartbeat(v));
         }
         self.announced = Some(state);
+        let l = v.autopilot().launcher();
+        let launcher = (l.loaded(), l.is_armed(), l.fired());
+        if self.launcher_announced.is_some_and(|a| a != launcher) {
+            self.broadcast(sysid, &telemetry::launcher_status(v));
+            for msg in telemetry::launcher_values(v) {
+                self.broadcast(sysid, &msg);
+            }
+        }
+        self.launcher_announced = Some(launcher);
         let links: Vec<LinkId> = self.links.keys().copied().collect();
         let scale = self.stream_scale;
         for link in links {

@@ -17,6 +17,8 @@ pub const POSITION_TARGET_LOCAL_NED: u32 = 85;
 pub const BATTERY_STATUS: u32 = 147;
 /// The launcher state for clients without the dialect (ROCKETS, LNCH_ARM).
 pub const NAMED_VALUE_INT: u32 = 252;
+/// The launcher state and last score for clients with the firedrone dialect.
+pub const LAUNCHER_STATUS: u32 = 50100;
 pub const AUTOPILOT_VERSION: u32 = 148;
 pub const HOME_POSITION: u32 = 242;
 pub const EXTENDED_SYS_STATE: u32 = 245;
@@ -39,6 +41,7 @@ pub const DEFAULT_INTERVALS: &[(u32, u64)] = &[
     (HOME_POSITION, 2_000_000),
     (EXTENDED_SYS_STATE, 1_000_000),
     (NAMED_VALUE_INT, 1_000_000),
+    (LAUNCHER_STATUS, 1_000_000),
 ];
 
 /// Messages in each of ArduPilot's stream groups (MAV_DATA_STREAM_*) that this vehicle sends.

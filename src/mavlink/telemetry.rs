@@ -5,6 +5,7 @@ use crate::mavlink::dialect::*;
 use super::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
 use super::streams as id;
 use crate::control::{Setpoint, heading_of};
+use crate::dynamics::Outcome;
 use crate::sim::SimVehicle;
 use crate::vehicle::{FlightMode, GuidedTarget};
 
@@ -139,6 +140,25 @@ pub fn launcher_values(v: &SimVehicle) -> [MavMessage; 2] {
         value("ROCKETS", l.loaded() as i32),
         value("LNCH_ARM", l.is_armed() as i32),
     ]
+}
+
+/// The launcher's state and the last launch's score (the dialect's LAUNCHER_STATUS).
+pub fn launcher_status(v: &SimVehicle) -> MavMessage {
+    let l = v.autopilot().launcher();
+    let impact = v.last_impact();
+    let point = impact.map(|i| i.point.cast::<f32>());
+    MavMessage::LAUNCHER_STATUS(LAUNCHER_STATUS_DATA {
+        last_launch_usec: l.last_fire().map_or(0, |t| t.as_micros()),
+        impact_x: point.map_or(f32::NAN, |p| p.x),
+        impact_y: point.map_or(f32::NAN, |p| p.y),
+        impact_z: point.map_or(f32::NAN, |p| p.z),
+        miss_distance: impact
+            .and_then(|i| i.miss_distance)
+            .map_or(f32::NAN, |m| m as f32),
+        rounds_loaded: l.loaded().min(255) as u8,
+        armed: l.is_armed() as u8,
+        through_window: impact.is_some_and(|i| i.outcome == Outcome::ThroughWindow) as u8,
+    })
 }
 
 /// The message with id `msg_id`, if this vehicle can send it. `unix_us` is the wall-clock epoch
@@ -376,6 +396,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
                 time_usec: v.time().as_micros(),
             })
         }
+        id::LAUNCHER_STATUS => launcher_status(v),
         id::EXTENDED_SYS_STATE => {
             let landed_state = if v.is_landed() {
                 MavLandedState::MAV_LANDED_STATE_ON_GROUND

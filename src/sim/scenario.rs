@@ -152,6 +152,24 @@ pub enum ScenarioError {
 
 impl Scenario {
     /// Reads and checks a scenario file. Parameter paths are made relative to its folder.
+    /// The building's wall (the vertical plane through the target, facing the launch point)
+    /// with the window centred on the target, in the local NED frame whose origin is the
+    /// scenario's (paper-frame) origin. None unless target, launch point and window are given.
+    pub fn facade(&self) -> Option<Facade> {
+        let aim = ned_from_paper(self.target?.paper());
+        let launch = ned_from_paper(self.launch_point?.paper());
+        let window = self.window?;
+        let mut normal = launch - aim;
+        normal.z = 0.0;
+        normal.try_normalize(1e-9).map(|normal| Facade {
+            point: aim,
+            normal,
+            window_centre: aim,
+            window_width: window.width_m,
+            window_height: window.height_m,
+        })
+    }
+
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
             file: path.into(),
@@ -368,21 +386,7 @@ pub fn run<W: Write>(
     };
     let mut step_entered = false;
     let mut launched: Option<(SimTime, Vector3<f64>)> = None;
-    // The wall: the vertical plane through the target, facing the launch point.
-    let facade = match (aim, launch, scenario.window) {
-        (Some(t), Some(l), Some(w)) => {
-            let mut normal = l - t;
-            normal.z = 0.0;
-            normal.try_normalize(1e-9).map(|normal| Facade {
-                point: t,
-                normal,
-                window_centre: t,
-                window_width: w.width_m,
-                window_height: w.height_m,
-            })
-        }
-        _ => None,
-    };
+    let facade = scenario.facade();
 
     loop {
         let now = world.time();
