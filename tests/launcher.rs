@@ -186,3 +186,84 @@ fn the_launcher_goes_safe_on_landing() {
     g.run_until(30.0, |v| v.is_landed()).expect("landed");
     assert!(!g.vehicle.autopilot().launcher().is_armed());
 }
+
+fn set_param(g: &mut Gcs, name: &str, value: f32) {
+    g.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: value,
+        target_system: 1,
+        target_component: 1,
+        param_id: name.into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    }));
+}
+
+/// The window of the paper's case, 3 m north of a vehicle hovering at 32 m.
+fn window_3m_north() -> Facade {
+    Facade {
+        point: Vector3::new(3.0, 0.0, 0.0),
+        normal: Vector3::new(-1.0, 0.0, 0.0),
+        window_centre: Vector3::new(3.0, 0.0, -32.0),
+        window_width: 1.2,
+        window_height: 1.0,
+    }
+}
+
+#[test]
+fn the_range_check_refuses_too_near_too_far_and_no_target() {
+    let mut g = Gcs::airborne(32.0);
+    assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
+    // A range limit with no target to measure against.
+    set_param(&mut g, "LNCH_RNG_MAX", 10.0);
+    g.take();
+    assert_eq!(fire(&mut g, 0), DENIED);
+    let text = last_text(&mut g);
+    assert!(text.contains("range check on but no target"), "{text}");
+    g.vehicle.set_facade(Some(window_3m_north()));
+    // The window is 3 m away: too near for a 4 m minimum, too far for a 2 m maximum.
+    set_param(&mut g, "LNCH_RNG_MIN", 4.0);
+    g.take();
+    assert_eq!(fire(&mut g, 0), DENIED);
+    let text = last_text(&mut g);
+    assert!(text.contains("target 3.0 m, nearer than LNCH_RNG_MIN 4.0"), "{text}");
+    set_param(&mut g, "LNCH_RNG_MIN", 1.0);
+    set_param(&mut g, "LNCH_RNG_MAX", 2.0);
+    g.take();
+    assert_eq!(fire(&mut g, 0), DENIED);
+    let text = last_text(&mut g);
+    assert!(text.contains("beyond LNCH_RNG_MAX 2.0"), "{text}");
+    assert_eq!(g.vehicle.autopilot().launcher().loaded(), 1);
+    // Inside [1, 5] m it fires.
+    set_param(&mut g, "LNCH_RNG_MAX", 5.0);
+    assert_eq!(fire(&mut g, 0), ACCEPTED);
+    assert_eq!(g.vehicle.autopilot().launcher().loaded(), 0);
+}
+
+#[test]
+fn do_set_servo_on_the_trigger_output_fires() {
+    let mut g = Gcs::airborne(32.0);
+    g.vehicle.set_facade(Some(window_3m_north()));
+    let servo = |g: &mut Gcs, ch: f32, pwm: f32| {
+        g.command(
+            MavCmd::MAV_CMD_DO_SET_SERVO,
+            [ch, pwm, 0.0, 0.0, 0.0, 0.0, 0.0],
+        )
+    };
+    // Motors are not servos; the trigger below its threshold does nothing.
+    assert_eq!(servo(&mut g, 3.0, 1900.0), MavResult::MAV_RESULT_DENIED);
+    assert_eq!(servo(&mut g, 9.0, 1500.0), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.vehicle.autopilot().launcher().fired(), 0);
+    // At the threshold it is a fire, with the same interlocks: not armed yet.
+    g.take();
+    assert_eq!(servo(&mut g, 9.0, 1900.0), MavResult::MAV_RESULT_DENIED);
+    assert!(last_text(&mut g).contains("launcher not armed"));
+    assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
+    // Another output at a high PWM is accepted and does not fire.
+    assert_eq!(servo(&mut g, 10.0, 2000.0), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.vehicle.autopilot().launcher().fired(), 0);
+    assert_eq!(servo(&mut g, 9.0, 1900.0), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.vehicle.autopilot().launcher().fired(), 1);
+    assert_eq!(
+        g.vehicle.last_impact().map(|i| i.outcome),
+        Some(Outcome::ThroughWindow)
+    );
+}

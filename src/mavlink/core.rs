@@ -710,6 +710,16 @@ impl MavlinkVehicle {
                 }
             }
             300 => Err(Refusal("Mission start: no mission loaded".into())),
+            183 => {
+                // DO_SET_SERVO: p1 output, p2 PWM µs (the launcher's trigger output fires)
+                let channel = finite(p[0], "Servo output")?;
+                let pwm = finite(p[1], "PWM")?;
+                if !(0.0..=u16::MAX as f64).contains(&pwm) || channel.fract() != 0.0 {
+                    return Err(Refusal(format!("Set servo: output {channel} PWM {pwm} invalid")));
+                }
+                v.set_servo(channel as u16, pwm as u16)?;
+                Ok(ACCEPTED)
+            }
             MAV_CMD_DO_ARM_LAUNCHER => {
                 let on = if p[0] == 1.0 {
                     true

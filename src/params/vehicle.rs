@@ -60,6 +60,12 @@ pub struct LauncherConfig {
     pub max_speed: f64,
     /// rad.
     pub max_tilt: f64,
+    /// Distance to the target window allowed for a launch, m (0: no limit on that side).
+    pub range_min: f64,
+    pub range_max: f64,
+    /// DO_SET_SERVO on this output (0: none) at or above `servo_fire_pwm` µs fires.
+    pub servo_channel: u16,
+    pub servo_fire_pwm: u16,
 }
 
 /// One rocket and what firing it does (every round is alike).
@@ -262,10 +268,29 @@ impl VehicleConfig {
                 ),
             ));
         }
+        let channel = p.get("launcher.servo_channel");
+        if channel.fract() != 0.0 || (1.0..=4.0).contains(&channel) {
+            return Err(p.invalid(
+                "launcher.servo_channel",
+                "must be a whole number, 0 (off) or 5-16 (1-4 are the motors)",
+            ));
+        }
+        if p.get("launcher.range_max_m") > 0.0
+            && p.get("launcher.range_min_m") > p.get("launcher.range_max_m")
+        {
+            return Err(p.invalid(
+                "launcher.range_min_m",
+                "must not exceed launcher.range_max_m",
+            ));
+        }
         let launcher = LauncherConfig {
             rounds: rounds as u32,
             max_speed: p.get("launcher.max_speed_mps"),
             max_tilt: p.get("launcher.max_tilt_deg").to_radians(),
+            range_min: p.get("launcher.range_min_m"),
+            range_max: p.get("launcher.range_max_m"),
+            servo_channel: p.get("launcher.servo_channel") as u16,
+            servo_fire_pwm: p.get("launcher.servo_fire_pwm") as u16,
         };
         Ok(Self {
             rocket,

@@ -188,7 +188,10 @@ impl SimVehicle {
     /// rocket from the muzzle to the facade to score it.
     pub fn fire_rocket(&mut self) -> Result<(), Refusal> {
         let estimate = self.world.estimate();
-        let round = self.autopilot.fire(self.world.time(), &estimate)?;
+        let range = self
+            .facade
+            .map(|f| (f.window_centre - estimate.position).norm());
+        let round = self.autopilot.fire(self.world.time(), &estimate, range)?;
         let (_, shot) = self
             .world
             .fire()
@@ -217,6 +220,22 @@ impl SimVehicle {
                 Severity::Info,
                 "No target facade defined: impact not scored",
             );
+        }
+        Ok(())
+    }
+
+    /// MAV_CMD_DO_SET_SERVO: on the launcher's output at or above its PWM threshold this fires
+    /// (so that stock mission items can launch); motor outputs are refused; other outputs
+    /// are not simulated and are accepted.
+    pub fn set_servo(&mut self, channel: u16, pwm: u16) -> Result<(), Refusal> {
+        if (1..=4).contains(&channel) {
+            return Err(Refusal(format!("Set servo: output {channel} is a motor")));
+        }
+        if !(1..=16).contains(&channel) {
+            return Err(Refusal(format!("Set servo: no output {channel} (1-16)")));
+        }
+        if self.autopilot.launcher().is_fire_trigger(channel, pwm) {
+            return self.fire_rocket();
         }
         Ok(())
     }

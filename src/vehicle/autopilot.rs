@@ -153,8 +153,13 @@ impl Autopilot {
 
     /// MAV_CMD_DO_FIRE_ROCKET's interlocks: on success one round is used (its number is
     /// returned) and the caller carries out the launch.
-    pub fn fire(&mut self, now: SimTime, estimate: &Estimate) -> Result<u32, Refusal> {
-        self.launcher.fire(now, estimate)
+    pub fn fire(
+        &mut self,
+        now: SimTime,
+        estimate: &Estimate,
+        range: Option<f64>,
+    ) -> Result<u32, Refusal> {
+        self.launcher.fire(now, estimate, range)
     }
 
     /// Tells the operator something (a STATUSTEXT).

@@ -65,8 +65,13 @@ impl Launcher {
     }
 
     /// Checks every firing interlock and, if all hold, uses one round. The caller then carries
-    /// out the launch.
-    pub fn fire(&mut self, now: SimTime, estimate: &Estimate) -> Result<u32, Refusal> {
+    /// out the launch. `range` is the distance to the target window, if there is a target.
+    pub fn fire(
+        &mut self,
+        now: SimTime,
+        estimate: &Estimate,
+        range: Option<f64>,
+    ) -> Result<u32, Refusal> {
         if !self.armed {
             return Err(Refusal("Fire: launcher not armed".into()));
         }
@@ -88,6 +93,24 @@ impl Launcher {
                 self.config.max_tilt.to_degrees()
             )));
         }
+        let (min, max) = (self.config.range_min, self.config.range_max);
+        if min > 0.0 || max > 0.0 {
+            let Some(range) = range else {
+                return Err(Refusal(
+                    "Fire: range check on but no target".into(),
+                ));
+            };
+            if range < min {
+                return Err(Refusal(format!(
+                    "Fire: target {range:.1} m, nearer than LNCH_RNG_MIN {min:.1}"
+                )));
+            }
+            if max > 0.0 && range > max {
+                return Err(Refusal(format!(
+                    "Fire: target {range:.1} m, beyond LNCH_RNG_MAX {max:.1}"
+                )));
+            }
+        }
         self.loaded -= 1;
         self.fired += 1;
         self.last_fire = Some(now);
@@ -95,6 +118,18 @@ impl Launcher {
             self.armed = false;
         }
         Ok(self.fired)
+    }
+
+    /// Whether DO_SET_SERVO to `pwm` µs on output `channel` is the fire trigger.
+    pub fn is_fire_trigger(&self, channel: u16, pwm: u16) -> bool {
+        self.config.servo_channel != 0
+            && channel == self.config.servo_channel
+            && pwm >= self.config.servo_fire_pwm
+    }
+
+    /// The output the trigger is wired to (0: none).
+    pub fn servo_channel(&self) -> u16 {
+        self.config.servo_channel
     }
 
     /// On the ground the launcher is always safe.
