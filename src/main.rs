@@ -60,7 +60,7 @@ struct RunArgs {
     /// Where parameters changed over MAVLink persist. Default: sitl-state/instance-N.
     #[arg(long = "state-dir")]
     state_dir: Option<PathBuf>,
-    /// Forget the persisted parameters before starting.
+    /// Forget the persisted parameters and mission before starting.
     #[arg(long)]
     wipe: bool,
     /// Score rockets against this scenario's building and window (its target, launch_point and
@@ -171,9 +171,13 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sitl-state/instance-{}", args.instance)));
     let state_file = state_dir.join("params.toml");
-    if args.wipe && state_file.exists() {
-        std::fs::remove_file(&state_file)
-            .map_err(|e| format!("{}: cannot wipe: {e}", state_file.display()))?;
+    if args.wipe {
+        for file in [state_file.clone(), state_dir.join("mission.toml")] {
+            if file.exists() {
+                std::fs::remove_file(&file)
+                    .map_err(|e| format!("{}: cannot wipe: {e}", file.display()))?;
+            }
+        }
     }
     let mut files = vec![args.base_params.clone()];
     files.extend(args.params.iter().cloned());

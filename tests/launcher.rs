@@ -224,7 +224,10 @@ fn the_range_check_refuses_too_near_too_far_and_no_target() {
     g.take();
     assert_eq!(fire(&mut g, 0), DENIED);
     let text = last_text(&mut g);
-    assert!(text.contains("target 3.0 m, nearer than LNCH_RNG_MIN 4.0"), "{text}");
+    assert!(
+        text.contains("target 3.0 m, nearer than LNCH_RNG_MIN 4.0"),
+        "{text}"
+    );
     set_param(&mut g, "LNCH_RNG_MIN", 1.0);
     set_param(&mut g, "LNCH_RNG_MAX", 2.0);
     g.take();

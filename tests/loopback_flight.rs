@@ -276,22 +276,28 @@ fn guided_flight_over_tcp_with_parameters_surviving_a_restart() {
     let hold = g.position();
     let flood = UdpSocket::bind("127.0.0.1:0").unwrap();
     let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let sent_so_far = std::sync::Arc::new(std::sync::atomic::AtomicU32::new(0));
     let flooder = {
-        let stop = stop.clone();
+        let (stop, sent_so_far) = (stop.clone(), sent_so_far.clone());
         std::thread::spawn(move || {
             let mut n = 0u32;
             while !stop.load(std::sync::atomic::Ordering::Relaxed) && n < 20_000 {
                 let junk: Vec<u8> = (0..(n % 290)).map(|k| (k ^ n) as u8).collect();
                 let _ = flood.send_to(&junk, ("127.0.0.1", udp));
                 n += 1;
+                sent_so_far.store(n, std::sync::atomic::Ordering::Relaxed);
                 std::thread::sleep(Duration::from_micros(100));
             }
             n
         })
     };
     let mut worst: f64 = 0.0;
+    // At least 1 s and 5,000 datagrams (a loaded machine sends them more slowly).
     let end = Instant::now() + Duration::from_secs(1);
-    while Instant::now() < end {
+    let give_up = Instant::now() + Duration::from_secs(30);
+    while (Instant::now() < end || sent_so_far.load(std::sync::atomic::Ordering::Relaxed) < 5_000)
+        && Instant::now() < give_up
+    {
         g.wait(0.05, |_| false);
         worst = worst.max((g.position() - hold).norm());
     }

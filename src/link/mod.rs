@@ -143,6 +143,18 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
     let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
+    if let Some(file) = vehicle.mission_file()
+        && file.exists()
+    {
+        // A mission from an earlier run; one that cannot be read is reported and ignored.
+        match std::fs::read_to_string(&file)
+            .map_err(|e| e.to_string())
+            .and_then(|text| core.restore_mission(&text, &mut vehicle))
+        {
+            Ok(n) => tracing::info!("{}: mission of {n} items restored", file.display()),
+            Err(e) => tracing::warn!("{}: mission not restored: {e}", file.display()),
+        }
+    }
     let mut peers: HashMap<LinkId, Peer> = HashMap::new();
     let mut udp_links: HashMap<(usize, SocketAddr), LinkId> = HashMap::new();
     let mut next_link = 0u64;
@@ -281,10 +293,17 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         {
             tracing::warn!("{}: cannot save parameters: {e}", file.display());
         }
+        if let Some(text) = core.take_mission_to_persist()
+            && let Some(file) = vehicle.mission_file()
+            && let Err(e) = write_atomically(&file, &text)
+        {
+            tracing::warn!("{}: cannot save the mission: {e}", file.display());
+        }
         if core.take_reboot_request() {
             match vehicle.rebooted() {
                 Ok(v) => {
                     vehicle = v;
+                    core.install_mission(&mut vehicle);
                     tracing::info!("rebooted");
                 }
                 Err(e) => tracing::warn!("reboot failed, keeping the running vehicle: {e}"),

@@ -14,12 +14,13 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::codec::{Frame, encode, encode_command_ack};
 use super::identity::{AUTOPILOT_COMPONENT, mode_from_arducopter_number};
+use super::mission::{MissionService, Reply, StoredMission, wire_of_float, wire_of_int};
 use super::streams::{Schedule, default_interval};
 use super::telemetry;
 use crate::control::YawTarget;
 use crate::params::PARAMS;
 use crate::sim::{SimTime, SimVehicle};
-use crate::vehicle::{FlightMode, GeoPoint, Refusal, Severity};
+use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity};
 
 /// A peer: one UDP address or TCP connection, named by the I/O layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -92,6 +93,9 @@ pub struct MavlinkVehicle {
     stream_scale: u64,
     /// Wall-clock Unix time at simulated time zero, µs (SYSTEM_TIME).
     unix_epoch_us: u64,
+    missions: MissionService,
+    /// Mission sequence number and state in the last MISSION_CURRENT: a change is sent at once.
+    mission_announced: Option<(usize, MissionState)>,
 }
 
 impl MavlinkVehicle {
@@ -105,7 +109,87 @@ impl MavlinkVehicle {
             launcher_announced: None,
             stream_scale: 1,
             unix_epoch_us,
+            missions: MissionService::default(),
+            mission_announced: None,
         }
+    }
+
+    /// The mission persisted in the state directory (TOML, as `take_mission_to_persist` wrote
+    /// it): stored and handed to the autopilot. Returns why it was not usable.
+    pub fn restore_mission(&mut self, text: &str, v: &mut SimVehicle) -> Result<usize, String> {
+        let stored: StoredMission = toml::from_str(text).map_err(|e| e.to_string())?;
+        let plan = self
+            .missions
+            .restore(stored)
+            .map_err(|e| e.reason.clone())?;
+        let n = plan.len();
+        v.autopilot_mut().set_mission(plan);
+        Ok(n)
+    }
+
+    /// Hands the stored mission to a new vehicle (after a reboot).
+    pub fn install_mission(&self, v: &mut SimVehicle) {
+        if let Ok(plan) = super::mission::plan_of(&self.missions.stored().items) {
+            v.autopilot_mut().set_mission(plan);
+        }
+    }
+
+    /// The stored mission as TOML, if it changed since the last call.
+    pub fn take_mission_to_persist(&mut self) -> Option<String> {
+        if !self.missions.take_changed() {
+            return None;
+        }
+        toml::to_string(self.missions.stored()).ok()
+    }
+
+    fn deliver(&mut self, link: LinkId, sysid: u8, replies: Vec<Reply>) {
+        for r in replies {
+            match r {
+                Reply::Message(m) => self.send(link, sysid, &m),
+                Reply::Text(severity, text) => self.status_text(sysid, severity, &text),
+            }
+        }
+    }
+
+    /// MISSION_ITEM(_INT) with current = 2: a guided go-to (ArduPilot's convention).
+    fn guided_item(
+        &mut self,
+        link: LinkId,
+        frame: &Frame,
+        target: (MavFrame, f64, f64, f64),
+        mission_type: MavMissionType,
+        v: &mut SimVehicle,
+    ) {
+        let sysid = v.autopilot().sysid();
+        let (f, lat, lon, alt) = target;
+        let code = match self.guided_mission_item(f, lat, lon, alt, v) {
+            Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
+            Err(r) => {
+                self.status_text(sysid, Severity::Warning, &r.0);
+                MavMissionResult::MAV_MISSION_ERROR
+            }
+        };
+        self.mission_ack(link, frame, code, mission_type, sysid);
+    }
+
+    /// A mission item of an upload: stored, or refused with its MAV_MISSION_RESULT.
+    fn upload_item(
+        &mut self,
+        link: LinkId,
+        sender: (u8, u8),
+        seq: u16,
+        item: Result<super::mission::WireItem, super::mission::ItemError>,
+        legacy: bool,
+        v: &mut SimVehicle,
+    ) {
+        let sysid = v.autopilot().sysid();
+        let (replies, plan) = self
+            .missions
+            .item(link.0, sender, seq, item, legacy, v.time());
+        if let Some(plan) = plan {
+            v.autopilot_mut().set_mission(plan);
+        }
+        self.deliver(link, sysid, replies);
     }
 
     /// Tells the core how fast simulated time runs against the wall clock. Streams keep their
@@ -214,6 +298,18 @@ impl MavlinkVehicle {
             }
         }
         self.launcher_announced = Some(launcher);
+        if let Some((link, replies)) = self.missions.poll(now) {
+            self.deliver(LinkId(link), sysid, replies);
+        }
+        for seq in v.autopilot_mut().take_reached() {
+            let msg = MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq });
+            self.broadcast(sysid, &msg);
+        }
+        let mission = (v.autopilot().mission_seq(), v.autopilot().mission_state());
+        if self.mission_announced.is_some_and(|a| a != mission) {
+            self.broadcast(sysid, &telemetry::mission_current(v));
+        }
+        self.mission_announced = Some(mission);
         let links: Vec<LinkId> = self.links.keys().copied().collect();
         let scale = self.stream_scale;
         for link in links {
@@ -368,55 +464,81 @@ impl MavlinkVehicle {
                 self.send(link, sysid, &reply);
             }
             MavMessage::MISSION_REQUEST_LIST(m) if for_us(m.target_system, m.target_component) => {
-                // Missions come with issue 5: every mission type is empty for now.
-                let reply = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-                    count: 0,
-                    target_system: frame.system_id,
-                    target_component: frame.component_id,
-                    mission_type: m.mission_type,
-                    opaque_id: 0,
-                });
-                self.send(link, sysid, &reply);
+                let replies = self.missions.request_list(sender, m.mission_type);
+                self.deliver(link, sysid, replies);
+            }
+            MavMessage::MISSION_REQUEST_INT(m) if for_us(m.target_system, m.target_component) => {
+                let home = v.autopilot().home_geo();
+                let replies =
+                    self.missions
+                        .request_item(sender, m.seq, m.mission_type, false, home);
+                self.deliver(link, sysid, replies);
+            }
+            MavMessage::MISSION_REQUEST(m) if for_us(m.target_system, m.target_component) => {
+                let home = v.autopilot().home_geo();
+                let replies = self
+                    .missions
+                    .request_item(sender, m.seq, m.mission_type, true, home);
+                self.deliver(link, sysid, replies);
             }
             MavMessage::MISSION_COUNT(m) if for_us(m.target_system, m.target_component) => {
-                self.mission_ack(
-                    link,
-                    frame,
-                    MavMissionResult::MAV_MISSION_UNSUPPORTED,
-                    m.mission_type,
-                    sysid,
-                );
-                self.status_text(sysid, Severity::Warning, "Mission upload not supported yet");
-            }
-            MavMessage::MISSION_CLEAR_ALL(m) if for_us(m.target_system, m.target_component) => {
-                self.mission_ack(
-                    link,
-                    frame,
-                    MavMissionResult::MAV_MISSION_ACCEPTED,
-                    m.mission_type,
-                    sysid,
-                );
+                let (replies, plan) = self.missions.count(link.0, sender, m, now);
+                if let Some(plan) = plan {
+                    v.autopilot_mut().set_mission(plan);
+                }
+                self.deliver(link, sysid, replies);
             }
             MavMessage::MISSION_ITEM_INT(m) if for_us(m.target_system, m.target_component) => {
-                let result = if m.current == 2 {
-                    self.guided_mission_item(
-                        m.frame,
-                        m.x as f64 * 1e-7,
-                        m.y as f64 * 1e-7,
-                        m.z as f64,
-                        v,
-                    )
+                if m.current == 2 {
+                    let target = (m.frame, m.x as f64 * 1e-7, m.y as f64 * 1e-7, m.z as f64);
+                    self.guided_item(link, frame, target, m.mission_type, v);
+                } else if m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    self.upload_item(link, sender, m.seq, wire_of_int(m), false, v);
                 } else {
-                    Err(Refusal("Mission upload not supported yet".into()))
-                };
-                let code = match result {
-                    Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
-                    Err(r) => {
-                        self.status_text(sysid, Severity::Warning, &r.0);
-                        MavMissionResult::MAV_MISSION_ERROR
+                    let code = MavMissionResult::MAV_MISSION_UNSUPPORTED;
+                    self.mission_ack(link, frame, code, m.mission_type, sysid);
+                }
+            }
+            MavMessage::MISSION_ITEM(m) if for_us(m.target_system, m.target_component) => {
+                if m.current == 2 {
+                    let target = (m.frame, m.x as f64, m.y as f64, m.z as f64);
+                    self.guided_item(link, frame, target, m.mission_type, v);
+                } else if m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    self.upload_item(link, sender, m.seq, wire_of_float(m), true, v);
+                } else {
+                    let code = MavMissionResult::MAV_MISSION_UNSUPPORTED;
+                    self.mission_ack(link, frame, code, m.mission_type, sysid);
+                }
+            }
+            MavMessage::MISSION_ACK(m) if for_us(m.target_system, m.target_component) => {
+                self.missions.client_ack(link.0, sender, m);
+            }
+            MavMessage::MISSION_CLEAR_ALL(m) if for_us(m.target_system, m.target_component) => {
+                let flying = v.autopilot().mode() == FlightMode::Auto && v.autopilot().is_armed();
+                if flying && m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    self.status_text(
+                        sysid,
+                        Severity::Warning,
+                        "Mission: cannot clear while flying it",
+                    );
+                    let code = MavMissionResult::MAV_MISSION_DENIED;
+                    self.mission_ack(link, frame, code, m.mission_type, sysid);
+                } else {
+                    let (replies, cleared) = self.missions.clear(sender, m.mission_type);
+                    if cleared {
+                        v.autopilot_mut().set_mission(Default::default());
                     }
-                };
-                self.mission_ack(link, frame, code, m.mission_type, sysid);
+                    self.deliver(link, sysid, replies);
+                }
+            }
+            MavMessage::MISSION_SET_CURRENT(m) if for_us(m.target_system, m.target_component) => {
+                match v.autopilot_mut().set_mission_seq(m.seq as usize) {
+                    Ok(()) => {
+                        let msg = telemetry::mission_current(v);
+                        self.broadcast(sysid, &msg);
+                    }
+                    Err(r) => self.status_text(sysid, Severity::Warning, &r.0),
+                }
             }
             _ => {}
         }
@@ -454,6 +576,33 @@ impl MavlinkVehicle {
                 frame: None,
                 confirmation: 0,
             },
+            MISSION_ITEM_INT_DATA::ID | MISSION_ITEM_DATA::ID if p.len() >= 35 => {
+                // An item whose command or frame the dialect does not know.
+                if for_us(p[32], p[33]) {
+                    let command = u16::from_le_bytes([p[30], p[31]]);
+                    let known = <MavCmd as num_traits::FromPrimitive>::from_u16(command).is_some();
+                    let (result, reason) = if known {
+                        (
+                            MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
+                            format!("frame {}", p[34]),
+                        )
+                    } else {
+                        (
+                            MavMissionResult::MAV_MISSION_UNSUPPORTED,
+                            format!("command {command}"),
+                        )
+                    };
+                    let seq = u16::from_le_bytes([p[28], p[29]]);
+                    let error = super::mission::ItemError {
+                        result,
+                        reason: format!("{reason} not supported"),
+                    };
+                    let legacy = frame.message_id == MISSION_ITEM_DATA::ID;
+                    let sender = (frame.system_id, frame.component_id);
+                    self.upload_item(link, sender, seq, Err(error), legacy, v);
+                }
+                return;
+            }
             _ => return,
         };
         if for_us(p[30], p[31]) {
@@ -709,13 +858,36 @@ impl MavlinkVehicle {
                     _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
                 }
             }
-            300 => Err(Refusal("Mission start: no mission loaded".into())),
+            300 => {
+                // MISSION_START: p1 first item, p2 last (0, 0: the whole mission)
+                if p[0] != 0.0 || p[1] != 0.0 {
+                    if !(p[0] >= 1.0 && p[0].fract() == 0.0) {
+                        return Err(Refusal(format!("Mission start: first item {}", p[0])));
+                    }
+                    v.autopilot_mut().set_mission_seq(p[0] as usize)?;
+                }
+                v.autopilot_mut()
+                    .set_mode(FlightMode::Auto, &estimate, landed)?;
+                Ok(ACCEPTED)
+            }
+            193 => {
+                // DO_PAUSE_CONTINUE: p1 0 pause, 1 continue
+                let pause = match p[0] {
+                    0.0 => true,
+                    1.0 => false,
+                    x => return Err(Refusal(format!("Pause/continue: param1 {x} (0 or 1)"))),
+                };
+                v.autopilot_mut().pause_mission(pause, &estimate)?;
+                Ok(ACCEPTED)
+            }
             183 => {
                 // DO_SET_SERVO: p1 output, p2 PWM µs (the launcher's trigger output fires)
                 let channel = finite(p[0], "Servo output")?;
                 let pwm = finite(p[1], "PWM")?;
                 if !(0.0..=u16::MAX as f64).contains(&pwm) || channel.fract() != 0.0 {
-                    return Err(Refusal(format!("Set servo: output {channel} PWM {pwm} invalid")));
+                    return Err(Refusal(format!(
+                        "Set servo: output {channel} PWM {pwm} invalid"
+                    )));
                 }
                 v.set_servo(channel as u16, pwm as u16)?;
                 Ok(ACCEPTED)

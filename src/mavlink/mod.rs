@@ -6,5 +6,6 @@ pub mod codec;
 pub mod core;
 pub mod dialect;
 pub mod identity;
+pub mod mission;
 pub mod streams;
 pub mod telemetry;

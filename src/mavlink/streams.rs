@@ -8,6 +8,7 @@ pub const SYS_STATUS: u32 = 1;
 pub const SYSTEM_TIME: u32 = 2;
 pub const GPS_RAW_INT: u32 = 24;
 pub const ATTITUDE: u32 = 30;
+pub const MISSION_CURRENT: u32 = 42;
 pub const ATTITUDE_QUATERNION: u32 = 31;
 pub const LOCAL_POSITION_NED: u32 = 32;
 pub const GLOBAL_POSITION_INT: u32 = 33;
@@ -41,6 +42,7 @@ pub const DEFAULT_INTERVALS: &[(u32, u64)] = &[
     (HOME_POSITION, 2_000_000),
     (EXTENDED_SYS_STATE, 1_000_000),
     (NAMED_VALUE_INT, 1_000_000),
+    (MISSION_CURRENT, 1_000_000),
     (LAUNCHER_STATUS, 1_000_000),
 ];
 
@@ -49,6 +51,7 @@ pub fn stream_group(id: u8) -> &'static [u32] {
     match id {
         2 => &[
             SYS_STATUS,
+            MISSION_CURRENT,
             GPS_RAW_INT,
             BATTERY_STATUS,
             EXTENDED_SYS_STATE,

@@ -7,7 +7,7 @@ use super::streams as id;
 use crate::control::{Setpoint, heading_of};
 use crate::dynamics::Outcome;
 use crate::sim::SimVehicle;
-use crate::vehicle::{FlightMode, GuidedTarget};
+use crate::vehicle::{FlightMode, GuidedTarget, MissionState};
 
 fn time_boot_ms(v: &SimVehicle) -> u32 {
     (v.time().as_micros() / 1000) as u32
@@ -158,6 +158,38 @@ pub fn launcher_status(v: &SimVehicle) -> MavMessage {
         rounds_loaded: l.loaded().min(255) as u8,
         armed: l.is_armed() as u8,
         through_window: impact.is_some_and(|i| i.outcome == Outcome::ThroughWindow) as u8,
+    })
+}
+
+/// Where the mission is (MISSION_CURRENT; total excludes home, as ArduPilot reports it).
+pub fn mission_current(v: &SimVehicle) -> MavMessage {
+    let ap = v.autopilot();
+    let plan = ap.mission();
+    let state = match ap.mission_state() {
+        MissionState::NoMission => crate::mavlink::dialect::MissionState::MISSION_STATE_NO_MISSION,
+        MissionState::NotStarted => {
+            crate::mavlink::dialect::MissionState::MISSION_STATE_NOT_STARTED
+        }
+        MissionState::Active => crate::mavlink::dialect::MissionState::MISSION_STATE_ACTIVE,
+        MissionState::Paused => crate::mavlink::dialect::MissionState::MISSION_STATE_PAUSED,
+        MissionState::Complete => crate::mavlink::dialect::MissionState::MISSION_STATE_COMPLETE,
+    };
+    MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
+        seq: if plan.is_empty() {
+            0
+        } else {
+            ap.mission_seq() as u16
+        },
+        total: if plan.is_empty() {
+            u16::MAX
+        } else {
+            plan.len() as u16
+        },
+        mission_state: state,
+        mission_mode: if ap.mode() == FlightMode::Auto { 1 } else { 2 },
+        mission_id: 0,
+        fence_id: 0,
+        rally_points_id: 0,
     })
 }
 
@@ -397,6 +429,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
             })
         }
         id::LAUNCHER_STATUS => launcher_status(v),
+        id::MISSION_CURRENT => mission_current(v),
         id::EXTENDED_SYS_STATE => {
             let landed_state = if v.is_landed() {
                 MavLandedState::MAV_LANDED_STATE_ON_GROUND

@@ -10,6 +10,6 @@ pub use error::ParamError;
 pub use registry::{PARAMS, ParamDef, index_of, index_of_mav_name};
 pub use set::{ParamSet, format_number};
 pub use vehicle::{
-    AutopilotConfig, BatteryConfig, LandingConfig, LauncherConfig, RocketConfig, SimConfig,
-    VehicleConfig,
+    AutopilotConfig, BatteryConfig, FailsafeAction, FailsafeConfig, FenceConfig, LandingConfig,
+    LauncherConfig, PilotConfig, RocketConfig, SimConfig, VehicleConfig,
 };

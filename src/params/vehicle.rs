@@ -27,6 +27,78 @@ pub struct LandingConfig {
     pub alt_low: f64,
 }
 
+/// What a failsafe does (ArduCopter's SmartRTL and DO_LAND_START variants fly plain RTL here).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FailsafeAction {
+    None,
+    Rtl,
+    Land,
+    BrakeThenLand,
+}
+
+/// Stick flying (MANUAL_CONTROL and RC_CHANNELS_OVERRIDE), ArduCopter's meanings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PilotConfig {
+    /// m/s.
+    pub climb_rate: f64,
+    /// m/s (already resolved: PILOT_SPEED_DN 0 means PILOT_SPEED_UP).
+    pub descent_rate: f64,
+    /// m/s.
+    pub loiter_speed: f64,
+    /// m/s².
+    pub loiter_accel: f64,
+    pub loiter_brake_accel: f64,
+    /// rad/s.
+    pub yaw_rate: f64,
+    pub yaw_expo: f64,
+    pub rp_expo: f64,
+    /// Fraction of full stick.
+    pub deadzone: f64,
+    /// Fraction of the throttle range, each side of mid-stick.
+    pub throttle_deadzone: f64,
+    /// s.
+    pub override_timeout: f64,
+    pub gcs_sysid: u8,
+    /// rad.
+    pub angle_max: f64,
+}
+
+/// Failsafes (ArduCopter's names and meanings).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FailsafeConfig {
+    pub gcs: FailsafeAction,
+    /// s.
+    pub gcs_timeout: f64,
+    /// FS_OPTIONS bit 1: keep flying AUTO on GCS loss.
+    pub gcs_continue_auto: bool,
+    /// FS_OPTIONS bit 3: keep landing.
+    pub continue_landing: bool,
+    /// FS_OPTIONS bit 4: keep the pilot's stick mode on GCS loss.
+    pub gcs_continue_pilot: bool,
+    /// V and mAh remaining; 0 = that check off.
+    pub batt_low_volt: f64,
+    pub batt_low_mah: f64,
+    /// s.
+    pub batt_low_timer: f64,
+    pub batt_low_action: FailsafeAction,
+    pub batt_crt_volt: f64,
+    pub batt_crt_mah: f64,
+    pub batt_crt_action: FailsafeAction,
+}
+
+/// The geofence: a cylinder around home.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FenceConfig {
+    pub enabled: bool,
+    pub altitude: bool,
+    pub circle: bool,
+    pub action: FailsafeAction,
+    /// m.
+    pub radius: f64,
+    pub alt_max: f64,
+    pub margin: f64,
+}
+
 /// Autopilot behaviour (ArduCopter's meanings).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AutopilotConfig {
@@ -40,6 +112,8 @@ pub struct AutopilotConfig {
     pub disarm_delay: f64,
     /// s.
     pub velocity_timeout: f64,
+    /// A mission waypoint counts as reached this close, m (WPNAV_RADIUS).
+    pub wp_radius: f64,
 }
 
 /// A simple battery: capacity and a voltage that falls linearly with the charge used.
@@ -92,6 +166,9 @@ pub struct VehicleConfig {
     pub battery: BatteryConfig,
     pub rocket: RocketConfig,
     pub launcher: LauncherConfig,
+    pub pilot: PilotConfig,
+    pub failsafe: FailsafeConfig,
+    pub fence: FenceConfig,
 }
 
 impl VehicleConfig {
@@ -221,6 +298,66 @@ impl VehicleConfig {
             arming_check: p.get("vehicle.arming_check") >= 0.5,
             disarm_delay: p.get("vehicle.disarm_delay_s"),
             velocity_timeout: p.get("vehicle.gcs_timeout_s"),
+            wp_radius: p.get("mission.wp_radius_m"),
+        };
+        let pilot = PilotConfig {
+            climb_rate: p.get("pilot.climb_rate_mps"),
+            descent_rate: match p.get("pilot.descent_rate_mps") {
+                0.0 => p.get("pilot.climb_rate_mps"),
+                d => d,
+            },
+            loiter_speed: p.get("pilot.loiter_speed_mps"),
+            loiter_accel: p.get("pilot.loiter_accel_mps2"),
+            loiter_brake_accel: p.get("pilot.loiter_brake_accel_mps2"),
+            yaw_rate: p.get("pilot.yaw_rate_dps").to_radians(),
+            yaw_expo: p.get("pilot.yaw_expo"),
+            rp_expo: p.get("pilot.rp_expo"),
+            deadzone: p.get("pilot.deadzone"),
+            throttle_deadzone: p.get("pilot.throttle_deadzone") / 1000.0,
+            override_timeout: p.get("pilot.override_timeout_s"),
+            gcs_sysid: whole(p, "pilot.gcs_sysid")? as u8,
+            angle_max: p.get("limits.tilt_max_deg").to_radians(),
+        };
+        let options = whole(p, "failsafe.options")? as u32;
+        let failsafe = FailsafeConfig {
+            gcs: match whole(p, "failsafe.gcs_enable")? {
+                0 => FailsafeAction::None,
+                1 | 3 | 6 => FailsafeAction::Rtl,
+                4 | 5 => FailsafeAction::Land,
+                7 => FailsafeAction::BrakeThenLand,
+                _ => {
+                    return Err(p.invalid(
+                        "failsafe.gcs_enable",
+                        "2 was removed from ArduCopter; use 1 (RTL)",
+                    ));
+                }
+            },
+            gcs_timeout: p.get("failsafe.gcs_timeout_s"),
+            gcs_continue_auto: options & 2 != 0,
+            continue_landing: options & 8 != 0,
+            gcs_continue_pilot: options & 16 != 0,
+            batt_low_volt: p.get("failsafe.batt_low_volt"),
+            batt_low_mah: p.get("failsafe.batt_low_mah"),
+            batt_low_timer: p.get("failsafe.batt_low_timer_s"),
+            batt_low_action: battery_action(p, "failsafe.batt_low_action")?,
+            batt_crt_volt: p.get("failsafe.batt_crt_volt"),
+            batt_crt_mah: p.get("failsafe.batt_crt_mah"),
+            batt_crt_action: battery_action(p, "failsafe.batt_crt_action")?,
+        };
+        let kind = whole(p, "fence.kind")? as u32;
+        let fence = FenceConfig {
+            enabled: whole(p, "fence.enable")? == 1,
+            altitude: kind & 1 != 0,
+            circle: kind & 2 != 0,
+            action: match whole(p, "fence.action")? {
+                0 => FailsafeAction::None,
+                1 | 3 | 5 => FailsafeAction::Rtl,
+                2 => FailsafeAction::Land,
+                _ => FailsafeAction::BrakeThenLand,
+            },
+            radius: p.get("fence.radius_m"),
+            alt_max: p.get("fence.alt_max_m"),
+            margin: p.get("fence.margin_m"),
         };
         if p.get("vehicle.sysid").fract() != 0.0 {
             return Err(p.invalid("vehicle.sysid", "must be a whole number"));
@@ -293,6 +430,9 @@ impl VehicleConfig {
             servo_fire_pwm: p.get("launcher.servo_fire_pwm") as u16,
         };
         Ok(Self {
+            pilot,
+            failsafe,
+            fence,
             rocket,
             launcher,
             autopilot,
@@ -309,4 +449,24 @@ impl VehicleConfig {
     pub fn load<P: AsRef<std::path::Path>>(files: &[P]) -> Result<Self, ParamError> {
         Self::from_params(&ParamSet::load(files)?)
     }
+}
+
+/// A parameter that must be a whole number (an enumeration or a bit mask).
+fn whole(p: &ParamSet, key: &str) -> Result<i64, ParamError> {
+    let v = p.get(key);
+    if v.fract() != 0.0 {
+        return Err(p.invalid(key, "must be a whole number"));
+    }
+    Ok(v as i64)
+}
+
+/// BATT_FS_LOW_ACT / BATT_FS_CRT_ACT.
+fn battery_action(p: &ParamSet, key: &str) -> Result<FailsafeAction, ParamError> {
+    Ok(match whole(p, key)? {
+        0 => FailsafeAction::None,
+        1 | 4 => FailsafeAction::Land,
+        2 | 3 | 6 => FailsafeAction::Rtl,
+        7 => FailsafeAction::BrakeThenLand,
+        _ => return Err(p.invalid(key, "5 (terminate: motors off in flight) is not simulated")),
+    })
 }

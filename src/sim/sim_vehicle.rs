@@ -11,7 +11,7 @@ use super::world::World;
 use crate::control::Estimate;
 use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
-use crate::vehicle::{Autopilot, GeoPoint, Refusal, Severity};
+use crate::vehicle::{Action, Autopilot, GeoPoint, Refusal, Severity};
 
 /// Air density for the battery's induced-power estimate, kg/m³.
 const AIR_DENSITY: f64 = 1.225;
@@ -240,6 +240,11 @@ impl SimVehicle {
         Ok(())
     }
 
+    /// Where the mission persists: next to the parameters (None: nowhere).
+    pub fn mission_file(&self) -> Option<PathBuf> {
+        Some(self.state_file.as_ref()?.with_file_name("mission.toml"))
+    }
+
     /// The overlay to persist, if parameters changed since the last call.
     pub fn take_param_overlay(&mut self) -> Option<(PathBuf, String)> {
         if !std::mem::take(&mut self.params_dirty) {
@@ -264,6 +269,19 @@ impl SimVehicle {
         let landed = self.world.is_landed();
         let setpoint = self.autopilot.update(self.world.time(), &estimate, landed);
         self.world.set_setpoint(setpoint);
+        for action in self.autopilot.take_actions() {
+            let result = match action {
+                Action::FireRocket => self.fire_rocket(),
+                Action::SetServo { channel, pwm } => self.set_servo(channel, pwm),
+                Action::SetSpeed(speed) => {
+                    self.set_speed_xy(speed);
+                    Ok(())
+                }
+            };
+            if let Err(refusal) = result {
+                self.autopilot.notify(Severity::Warning, refusal.0);
+            }
+        }
         match (self.autopilot.is_armed(), self.world.is_armed()) {
             (true, false) => self.world.arm(),
             (false, true) => self.world.disarm(),

@@ -96,9 +96,7 @@ impl Launcher {
         let (min, max) = (self.config.range_min, self.config.range_max);
         if min > 0.0 || max > 0.0 {
             let Some(range) = range else {
-                return Err(Refusal(
-                    "Fire: range check on but no target".into(),
-                ));
+                return Err(Refusal("Fire: range check on but no target".into()));
             };
             if range < min {
                 return Err(Refusal(format!(
@@ -125,6 +123,11 @@ impl Launcher {
         self.config.servo_channel != 0
             && channel == self.config.servo_channel
             && pwm >= self.config.servo_fire_pwm
+    }
+
+    /// The firing limits: speed (m/s) and tilt (rad).
+    pub fn limits(&self) -> (f64, f64) {
+        (self.config.max_speed, self.config.max_tilt)
     }
 
     /// The output the trigger is wired to (0: none).

@@ -1,14 +1,16 @@
 //! Vehicle logic above the controller (sans-IO): the land detector, flight modes, the
-//! autopilot that turns modes and guided commands into setpoints, and geodetic frames.
+//! autopilot that turns modes, guided commands and missions into setpoints, and geodetic frames.
 
 mod autopilot;
 mod geo;
 mod land_detector;
 mod launcher;
+pub mod mission;
 mod mode;
 
-pub use autopilot::{Autopilot, Event, GuidedTarget, Refusal, Severity};
+pub use autopilot::{Action, Autopilot, Event, GuidedTarget, Refusal, Severity};
 pub use geo::{GeoPoint, LocalFrame};
 pub use land_detector::LandDetector;
 pub use launcher::Launcher;
+pub use mission::{MissionState, Plan, Task};
 pub use mode::FlightMode;

@@ -296,13 +296,18 @@ pub fn command_frame_with_id(id: u16, p: [f32; 7], confirmation: u8) -> Vec<u8> 
     c.confirmation = confirmation;
     let mut bytes = encode(255, 190, 0, &MavMessage::COMMAND_LONG(c));
     bytes[10 + 28..10 + 30].copy_from_slice(&id.to_le_bytes());
-    let len = bytes[1] as usize;
-    let crc = mavlink::calculate_crc(
-        &bytes[1..10 + len],
+    recrc(
+        &mut bytes,
         <COMMAND_LONG_DATA as mavlink::MessageData>::EXTRA_CRC,
     );
-    bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
     bytes
+}
+
+/// Recomputes the CRC of a MAVLink 2 frame (unsigned) after its payload was edited.
+pub fn recrc(bytes: &mut [u8], extra_crc: u8) {
+    let len = bytes[1] as usize;
+    let crc = mavlink::calculate_crc(&bytes[1..10 + len], extra_crc);
+    bytes[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
 }
 
 /// A COMMAND_LONG to system 1, component 1.

@@ -2,8 +2,11 @@
 //! RTL, brake and auto-disarm, with ArduCopter's behaviour. Sans-IO and deterministic: time is
 //! passed in, the result is a setpoint, and what an operator should hear is queued as events.
 
+mod auto;
+
 use nalgebra::{Vector2, Vector3};
 
+use self::auto::AutoRun;
 use super::geo::{GeoPoint, LocalFrame};
 use super::launcher::Launcher;
 use super::mode::FlightMode;
@@ -35,6 +38,18 @@ pub enum Severity {
 pub struct Event {
     pub severity: Severity,
     pub text: String,
+}
+
+/// Something the autopilot asks of the simulated vehicle around it (a mission's DO items).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    FireRocket,
+    SetServo {
+        channel: u16,
+        pwm: u16,
+    },
+    /// Horizontal speed limit, m/s.
+    SetSpeed(f64),
 }
 
 /// What GUIDED is flying to.
@@ -92,6 +107,8 @@ pub struct Autopilot {
     landed_since: Option<SimTime>,
     was_landed: bool,
     launcher: Launcher,
+    auto: AutoRun,
+    actions: Vec<Action>,
     events: Vec<Event>,
 }
 
@@ -121,6 +138,8 @@ impl Autopilot {
             landed_since: None,
             was_landed: true,
             launcher: Launcher::new(config.launcher),
+            auto: AutoRun::new(Default::default()),
+            actions: Vec::new(),
             events: Vec::new(),
         }
     }
@@ -195,6 +214,17 @@ impl Autopilot {
         std::mem::take(&mut self.events)
     }
 
+    /// Requests for the simulated vehicle since the last call.
+    pub fn take_actions(&mut self) -> Vec<Action> {
+        std::mem::take(&mut self.actions)
+    }
+
+    fn push_action(&mut self, action: Action) {
+        if self.actions.len() < MAX_EVENTS {
+            self.actions.push(action);
+        }
+    }
+
     fn say(&mut self, severity: Severity, text: impl Into<String>) {
         if self.events.len() < MAX_EVENTS {
             self.events.push(Event {
@@ -211,11 +241,13 @@ impl Autopilot {
         estimate: &Estimate,
         landed: bool,
     ) -> Result<(), Refusal> {
-        if mode == FlightMode::Auto {
-            return Err(Refusal::new("AUTO: no mission loaded"));
-        }
         if mode == self.mode {
             return Ok(());
+        }
+        if mode == FlightMode::Auto {
+            self.enter_auto(landed)?;
+        } else if self.mode == FlightMode::Auto {
+            self.leave_auto();
         }
         let here = estimate.position;
         self.heading = estimate.heading();
@@ -451,7 +483,8 @@ impl Autopilot {
         let here = estimate.position;
         match self.mode {
             FlightMode::Guided => self.guided_setpoint(now, estimate),
-            FlightMode::Loiter | FlightMode::Auto => hold(self.hold, self.heading),
+            FlightMode::Auto => self.auto_setpoint(now, estimate, landed),
+            FlightMode::Loiter => hold(self.hold, self.heading),
             FlightMode::Brake => {
                 if self.braking {
                     if estimate.velocity.xy().norm() < BRAKE_STOP_SPEED {
@@ -502,14 +535,20 @@ impl Autopilot {
             return;
         }
         let since = *self.landed_since.get_or_insert(now);
+        let auto_landing = self.mode == FlightMode::Auto && self.auto_landing();
         if matches!(self.mode, FlightMode::Land)
             || matches!(self.mode, FlightMode::Rtl) && self.rtl == RtlPhase::Land
+            || auto_landing
         {
             if self.takeoff_pending {
                 return;
             }
             self.armed = false;
             self.say(Severity::Info, "Landed: disarming motors");
+            if auto_landing {
+                let here = self.hold;
+                self.auto_landed(here);
+            }
             return;
         }
         if self.takeoff_pending {
