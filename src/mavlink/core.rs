@@ -20,7 +20,7 @@ use super::telemetry;
 use crate::control::YawTarget;
 use crate::params::PARAMS;
 use crate::sim::{SimTime, SimVehicle};
-use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity};
+use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity, Sticks};
 
 /// A peer: one UDP address or TCP connection, named by the I/O layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -62,6 +62,8 @@ const MAX_COMMANDED_SPEED: f64 = 50.0;
 /// MAVLink FTP: the NAK opcode and the "file not found" error code.
 const FTP_NAK: u8 = 129;
 const FTP_ERR_FILE_NOT_FOUND: u8 = 10;
+/// A long STATUSTEXT is cut into at most this many 50-character chunks.
+const MAX_STATUSTEXT_CHUNKS: usize = 4;
 /// Up to this speedup telemetry keeps its rates in simulated time.
 const MAX_STREAM_SPEEDUP: f64 = 10.0;
 
@@ -94,6 +96,10 @@ pub struct MavlinkVehicle {
     /// Wall-clock Unix time at simulated time zero, µs (SYSTEM_TIME).
     unix_epoch_us: u64,
     missions: MissionService,
+    /// The id of the last STATUSTEXT sent in chunks.
+    statustext_id: u16,
+    /// RC_CHANNELS_OVERRIDE's roll, pitch, throttle and yaw, µs (0: released).
+    rc_override: [u16; 4],
     /// Mission sequence number and state in the last MISSION_CURRENT: a change is sent at once.
     mission_announced: Option<(usize, MissionState)>,
 }
@@ -110,6 +116,8 @@ impl MavlinkVehicle {
             stream_scale: 1,
             unix_epoch_us,
             missions: MissionService::default(),
+            statustext_id: 0,
+            rc_override: [0; 4],
             mission_announced: None,
         }
     }
@@ -266,15 +274,36 @@ impl MavlinkVehicle {
             Severity::Notice => MavSeverity::MAV_SEVERITY_NOTICE,
             Severity::Info => MavSeverity::MAV_SEVERITY_INFO,
         };
-        let mut t: String = text.chars().filter(|c| c.is_ascii()).collect();
-        t.truncate(50);
-        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
-            severity,
-            text: t.as_str().into(),
-            id: 0,
-            chunk_seq: 0,
-        });
-        self.broadcast(sysid, &msg);
+        let t: String = text.chars().filter(|c| c.is_ascii()).collect();
+        if t.len() <= 50 {
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity,
+                text: t.as_str().into(),
+                id: 0,
+                chunk_seq: 0,
+            });
+            self.broadcast(sysid, &msg);
+            return;
+        }
+        // Longer texts go in 50-character chunks sharing an id (MAVLink 2's STATUSTEXT.id);
+        // a GCS that does not reassemble them still shows each part.
+        self.statustext_id = self.statustext_id.wrapping_add(1).max(1);
+        let id = self.statustext_id;
+        for (i, chunk) in t
+            .as_bytes()
+            .chunks(50)
+            .take(MAX_STATUSTEXT_CHUNKS)
+            .enumerate()
+        {
+            let chunk = std::str::from_utf8(chunk).unwrap_or("");
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity,
+                text: chunk.into(),
+                id,
+                chunk_seq: i as u8,
+            });
+            self.broadcast(sysid, &msg);
+        }
     }
 
     /// Telemetry that is due and the autopilot's events, to every link.
@@ -462,6 +491,91 @@ impl MavlinkVehicle {
                     payload,
                 });
                 self.send(link, sysid, &reply);
+            }
+            MavMessage::HEARTBEAT(h)
+                if frame.system_id == v.config().pilot.gcs_sysid
+                    && h.mavtype == MavType::MAV_TYPE_GCS =>
+            {
+                v.autopilot_mut().gcs_heard(now);
+            }
+            MavMessage::MANUAL_CONTROL(m) if m.target == sysid => {
+                if frame.system_id != v.config().pilot.gcs_sysid {
+                    self.status_text(
+                        sysid,
+                        Severity::Warning,
+                        &format!(
+                            "Manual control from system {} ignored (SYSID_MYGCS)",
+                            frame.system_id
+                        ),
+                    );
+                } else if m.z >= 0 {
+                    // ArduCopter's axes: x pitch (+ forward), y roll (+ right), z throttle
+                    // 0..1000, r yaw (+ clockwise); INT16_MAX leaves an axis centred.
+                    let axis = |a: i16| {
+                        if a == i16::MAX {
+                            0.0
+                        } else {
+                            a as f64 / 1000.0
+                        }
+                    };
+                    let sticks = Sticks {
+                        forward: axis(m.x),
+                        right: axis(m.y),
+                        throttle: if m.z == i16::MAX {
+                            0.5
+                        } else {
+                            m.z as f64 / 1000.0
+                        },
+                        yaw: axis(m.r),
+                    };
+                    v.autopilot_mut().gcs_heard(now);
+                    if let Err(r) = v.autopilot_mut().set_sticks(sticks, now) {
+                        self.status_text(sysid, Severity::Warning, &r.0);
+                    }
+                }
+            }
+            MavMessage::RC_CHANNELS_OVERRIDE(r) if for_us(r.target_system, r.target_component) => {
+                if frame.system_id != v.config().pilot.gcs_sysid {
+                    self.status_text(
+                        sysid,
+                        Severity::Warning,
+                        &format!(
+                            "RC override from system {} ignored (SYSID_MYGCS)",
+                            frame.system_id
+                        ),
+                    );
+                } else {
+                    // Channels 1-4 (RCMAP defaults): 0 releases, UINT16_MAX leaves as it was.
+                    for (slot, value) in self.rc_override.iter_mut().zip([
+                        r.chan1_raw,
+                        r.chan2_raw,
+                        r.chan3_raw,
+                        r.chan4_raw,
+                    ]) {
+                        if value != u16::MAX {
+                            *slot = value;
+                        }
+                    }
+                    let pwm = |v: u16, released: f64| {
+                        if v == 0 {
+                            released
+                        } else {
+                            (f64::from(v.clamp(1000, 2000)) - 1500.0) / 500.0
+                        }
+                    };
+                    let [roll, pitch, throttle, yaw] = self.rc_override;
+                    let sticks = Sticks {
+                        forward: -pwm(pitch, 0.0), // low PWM on the pitch channel is forward
+                        right: pwm(roll, 0.0),
+                        throttle: (pwm(throttle, -1.0) + 1.0) / 2.0,
+                        yaw: pwm(yaw, 0.0),
+                    };
+                    if self.rc_override.iter().any(|&c| c != 0)
+                        && let Err(r) = v.autopilot_mut().set_sticks(sticks, now)
+                    {
+                        self.status_text(sysid, Severity::Warning, &r.0);
+                    }
+                }
             }
             MavMessage::MISSION_REQUEST_LIST(m) if for_us(m.target_system, m.target_component) => {
                 let replies = self.missions.request_list(sender, m.mission_type);

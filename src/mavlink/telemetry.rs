@@ -34,7 +34,9 @@ pub fn heartbeat(v: &SimVehicle) -> MavMessage {
     if ap.is_armed() {
         base |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
     }
-    let status = if ap.is_armed() {
+    let status = if ap.is_armed() && ap.failsafe_active() {
+        MavState::MAV_STATE_CRITICAL
+    } else if ap.is_armed() {
         MavState::MAV_STATE_ACTIVE
     } else {
         MavState::MAV_STATE_STANDBY

@@ -33,7 +33,7 @@ pub enum FailsafeAction {
     None,
     Rtl,
     Land,
-    BrakeThenLand,
+    Brake,
 }
 
 /// Stick flying (MANUAL_CONTROL and RC_CHANNELS_OVERRIDE), ArduCopter's meanings.
@@ -324,7 +324,7 @@ impl VehicleConfig {
                 0 => FailsafeAction::None,
                 1 | 3 | 6 => FailsafeAction::Rtl,
                 4 | 5 => FailsafeAction::Land,
-                7 => FailsafeAction::BrakeThenLand,
+                7 => FailsafeAction::Brake,
                 _ => {
                     return Err(p.invalid(
                         "failsafe.gcs_enable",
@@ -353,7 +353,7 @@ impl VehicleConfig {
                 0 => FailsafeAction::None,
                 1 | 3 | 5 => FailsafeAction::Rtl,
                 2 => FailsafeAction::Land,
-                _ => FailsafeAction::BrakeThenLand,
+                _ => FailsafeAction::Brake,
             },
             radius: p.get("fence.radius_m"),
             alt_max: p.get("fence.alt_max_m"),
@@ -466,7 +466,7 @@ fn battery_action(p: &ParamSet, key: &str) -> Result<FailsafeAction, ParamError>
         0 => FailsafeAction::None,
         1 | 4 => FailsafeAction::Land,
         2 | 3 | 6 => FailsafeAction::Rtl,
-        7 => FailsafeAction::BrakeThenLand,
+        7 => FailsafeAction::Brake,
         _ => return Err(p.invalid(key, "5 (terminate: motors off in flight) is not simulated")),
     })
 }

@@ -11,7 +11,7 @@ use super::world::World;
 use crate::control::Estimate;
 use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
-use crate::vehicle::{Action, Autopilot, GeoPoint, Refusal, Severity};
+use crate::vehicle::{Action, Autopilot, BatteryReading, GeoPoint, Refusal, Severity};
 
 /// Air density for the battery's induced-power estimate, kg/m³.
 const AIR_DENSITY: f64 = 1.225;
@@ -205,10 +205,10 @@ impl SimVehicle {
             let impact = fly(&shot, &facade);
             let text = match (impact.outcome, impact.miss_distance) {
                 (Outcome::ThroughWindow, Some(m)) => {
-                    format!("Rocket {round}: through the window, {m:.2} m from its centre")
+                    format!("Rocket {round}: through the window, {m:.2} m from centre")
                 }
                 (Outcome::HitWall, Some(m)) => {
-                    format!("Rocket {round}: hit the wall {m:.2} m from the window centre")
+                    format!("Rocket {round}: hit the wall {m:.2} m from window centre")
                 }
                 (Outcome::HitGround, _) => format!("Rocket {round}: fell short (ground)"),
                 _ => format!("Rocket {round}: missed the building"),
@@ -267,6 +267,13 @@ impl SimVehicle {
     pub fn step(&mut self) {
         let estimate = self.world.estimate();
         let landed = self.world.is_landed();
+        let reading = BatteryReading {
+            voltage: self.battery.voltage_v,
+            consumed_mah: self.battery.consumed_mah,
+            capacity_mah: self.config.battery.capacity_mah,
+        };
+        self.autopilot
+            .battery_reading(self.world.time(), reading, &estimate, landed);
         let setpoint = self.autopilot.update(self.world.time(), &estimate, landed);
         self.world.set_setpoint(setpoint);
         for action in self.autopilot.take_actions() {

@@ -8,7 +8,9 @@ mod launcher;
 pub mod mission;
 mod mode;
 
-pub use autopilot::{Action, Autopilot, Event, GuidedTarget, Refusal, Severity};
+pub use autopilot::{
+    Action, Autopilot, BatteryReading, Event, GuidedTarget, Refusal, Severity, Sticks,
+};
 pub use geo::{GeoPoint, LocalFrame};
 pub use land_detector::LandDetector;
 pub use launcher::Launcher;

@@ -136,22 +136,27 @@ impl Gcs {
             .collect()
     }
 
+    /// The STATUSTEXTs, with chunked ones (a shared non-zero id) joined as a GCS joins them.
     pub fn status_texts(msgs: &[MavMessage]) -> Vec<String> {
-        msgs.iter()
-            .filter_map(|m| {
-                if let MavMessage::STATUSTEXT(s) = m {
-                    Some(
-                        s.text
-                            .to_str()
-                            .unwrap_or("")
-                            .trim_end_matches('\0')
-                            .to_string(),
-                    )
-                } else {
-                    None
+        let mut out: Vec<(u16, String)> = Vec::new();
+        for m in msgs {
+            let MavMessage::STATUSTEXT(s) = m else {
+                continue;
+            };
+            let text = s
+                .text
+                .to_str()
+                .unwrap_or("")
+                .trim_end_matches('\0')
+                .to_string();
+            match out.last_mut() {
+                Some((id, joined)) if s.id != 0 && *id == s.id && s.chunk_seq > 0 => {
+                    joined.push_str(&text)
                 }
-            })
-            .collect()
+                _ => out.push((s.id, text)),
+            }
+        }
+        out.into_iter().map(|(_, t)| t).collect()
     }
 
     pub fn command_long(&mut self, command: MavCmd, p: [f32; 7]) -> COMMAND_LONG_DATA {

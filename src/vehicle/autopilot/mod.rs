@@ -3,15 +3,23 @@
 //! passed in, the result is a setpoint, and what an operator should hear is queued as events.
 
 mod auto;
+mod failsafe;
+mod pilot;
 
 use nalgebra::{Vector2, Vector3};
 
 use self::auto::AutoRun;
+pub use self::failsafe::BatteryReading;
+use self::failsafe::FailsafeState;
+use self::pilot::PilotInput;
+pub use self::pilot::Sticks;
 use super::geo::{GeoPoint, LocalFrame};
 use super::launcher::Launcher;
 use super::mode::FlightMode;
 use crate::control::{Estimate, Setpoint, YawTarget};
-use crate::params::{AutopilotConfig, LandingConfig, VehicleConfig};
+use crate::params::{
+    AutopilotConfig, FailsafeConfig, FenceConfig, LandingConfig, PilotConfig, VehicleConfig,
+};
 use crate::sim::SimTime;
 
 /// Why a request was refused, in words an operator understands.
@@ -107,6 +115,18 @@ pub struct Autopilot {
     landed_since: Option<SimTime>,
     was_landed: bool,
     launcher: Launcher,
+    pilot: PilotConfig,
+    pilot_input: PilotInput,
+    /// Collective thrust that carries the weight, as a fraction of the maximum (STABILIZE's
+    /// mid-stick).
+    hover_thrust: f64,
+    /// WPNAV_SPEED: the horizontal speed limit outside LOITER, m/s.
+    speed_xy: f64,
+    failsafe: FailsafeConfig,
+    fence: FenceConfig,
+    failsafe_state: FailsafeState,
+    /// The last update's time (arming checks need it).
+    now: SimTime,
     auto: AutoRun,
     actions: Vec<Action>,
     events: Vec<Event>,
@@ -138,6 +158,14 @@ impl Autopilot {
             landed_since: None,
             was_landed: true,
             launcher: Launcher::new(config.launcher),
+            pilot: config.pilot,
+            pilot_input: PilotInput::default(),
+            hover_thrust: hover_thrust(config),
+            speed_xy: config.control.limits.speed_xy,
+            failsafe: config.failsafe,
+            fence: config.fence,
+            failsafe_state: FailsafeState::default(),
+            now: SimTime::ZERO,
             auto: AutoRun::new(Default::default()),
             actions: Vec::new(),
             events: Vec::new(),
@@ -150,6 +178,11 @@ impl Autopilot {
         self.landing = config.landing;
         self.speed_down = config.control.limits.speed_down;
         self.launcher.set_config(config.launcher);
+        self.pilot = config.pilot;
+        self.hover_thrust = hover_thrust(config);
+        self.speed_xy = config.control.limits.speed_xy;
+        self.failsafe = config.failsafe;
+        self.fence = config.fence;
     }
 
     pub fn launcher(&self) -> &Launcher {
@@ -261,6 +294,9 @@ impl Autopilot {
                 };
             }
             FlightMode::Brake => self.braking = true,
+            FlightMode::Loiter | FlightMode::AltHold | FlightMode::Stabilize => {
+                self.enter_stick_mode(mode)
+            }
             FlightMode::Rtl => {
                 let altitude_down = (self.home.z - self.config.rtl_alt).min(here.z);
                 self.rtl = if landed {
@@ -270,6 +306,9 @@ impl Autopilot {
                 };
             }
             _ => {}
+        }
+        if self.mode == FlightMode::Loiter && mode != FlightMode::Loiter {
+            self.push_action(Action::SetSpeed(self.speed_xy));
         }
         self.takeoff_pending = false;
         self.mode = mode;
@@ -292,6 +331,7 @@ impl Autopilot {
             if !landed {
                 return Err(Refusal::new("Arm: vehicle is not on the ground"));
             }
+            self.throttle_check(self.now)?;
         }
         self.armed = true;
         self.landed_since = None;
@@ -394,6 +434,7 @@ impl Autopilot {
         landed: bool,
     ) -> Result<(), Refusal> {
         self.check_guided_target("Guided target", landed, &[&position])?;
+        self.check_fence("Guided target", &position)?;
         let heading = heading.unwrap_or(self.current_heading_target());
         self.guided = GuidedTarget::Position { position, heading };
         Ok(())
@@ -426,6 +467,7 @@ impl Autopilot {
         landed: bool,
     ) -> Result<(), Refusal> {
         self.check_guided_target("Guided target", landed, &[&position, &velocity])?;
+        self.check_fence("Guided target", &position)?;
         let heading = heading.unwrap_or(self.current_heading_target());
         self.guided = GuidedTarget::PositionVelocity {
             position,
@@ -479,12 +521,16 @@ impl Autopilot {
 
     /// One autopilot step: the setpoint for the controller. Disarms after landing.
     pub fn update(&mut self, now: SimTime, estimate: &Estimate, landed: bool) -> Setpoint {
+        self.now = now;
         self.landing_checks(now, landed);
+        self.failsafe_checks(now, estimate, landed);
         let here = estimate.position;
         match self.mode {
             FlightMode::Guided => self.guided_setpoint(now, estimate),
             FlightMode::Auto => self.auto_setpoint(now, estimate, landed),
-            FlightMode::Loiter => hold(self.hold, self.heading),
+            FlightMode::Loiter | FlightMode::AltHold | FlightMode::Stabilize => {
+                self.stick_setpoint(now, estimate, landed)
+            }
             FlightMode::Brake => {
                 if self.braking {
                     if estimate.velocity.xy().norm() < BRAKE_STOP_SPEED {
@@ -501,19 +547,6 @@ impl Autopilot {
             }
             FlightMode::Land => self.land_setpoint(estimate, self.hold.xy()),
             FlightMode::Rtl => self.rtl_setpoint(estimate),
-            FlightMode::AltHold => Setpoint::AttitudeClimb {
-                roll: 0.0,
-                pitch: 0.0,
-                climb_rate: 0.0,
-                yaw: YawTarget::Rate(0.0),
-            },
-            // No sticks yet (issue 5): STABILIZE with the throttle low, as ArduCopter without RC.
-            FlightMode::Stabilize => Setpoint::AttitudeThrust {
-                roll: 0.0,
-                pitch: 0.0,
-                thrust_fraction: 0.0,
-                yaw: YawTarget::Rate(0.0),
-            },
         }
     }
 
@@ -634,6 +667,13 @@ impl Autopilot {
             RtlPhase::Land => self.land_setpoint(estimate, self.home.xy()),
         }
     }
+}
+
+/// Collective thrust that carries the weight, as a fraction of the rotors' maximum.
+fn hover_thrust(config: &VehicleConfig) -> f64 {
+    let af = &config.airframe;
+    let max = 4.0 * af.thrust_coefficient * af.omega_max * af.omega_max;
+    af.mass * config.environment.gravity / max
 }
 
 fn hold(position: Vector3<f64>, heading: f64) -> Setpoint {
