@@ -10,13 +10,16 @@ asyncio.wait_for.
 from __future__ import annotations
 
 import asyncio
+import json
 import math
 import time
+from pathlib import Path
 
 import pytest
 
 from mavsdk.asyncio import Autopilot, ComponentType, Configuration, Mavsdk
 from mavsdk.asyncio.plugins.action import ActionAsync
+from mavsdk.asyncio.plugins.mavlink_direct import MavlinkDirectAsync, MavlinkMessage
 from mavsdk.asyncio.plugins.offboard import OffboardAsync, PositionNedYaw
 from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
@@ -171,3 +174,98 @@ def test_mavsdk_takeoff_goto_offboard_land(sitl, geo):
             mavsdk.destroy()
 
     run(body(), 280)
+
+
+# --------------------------------------------------------------------------- the launcher
+
+FIRE = 50000
+ARM_LAUNCHER = 50001
+DIALECT_XML = Path(__file__).resolve().parents[2] / "mavlink" / "firedrone.xml"
+MAV_RESULT_ACCEPTED = 0
+MAV_RESULT_DENIED = 2
+
+
+def command_long(command: int, *params: float) -> "MavlinkMessage":
+    p = list(params) + [0.0] * (7 - len(params))
+    fields = {"target_system": 1, "target_component": 1, "command": command, "confirmation": 0}
+    fields.update({f"param{i + 1}": float(v) for i, v in enumerate(p)})
+    return MavlinkMessage(message_name="COMMAND_LONG", system_id=0, component_id=0,
+                          target_system_id=1, target_component_id=1,
+                          fields_json=json.dumps(fields))
+
+
+async def raw_command(direct, command: int, *params: float) -> dict:
+    """Sends a raw COMMAND_LONG through MavlinkDirect; returns the final COMMAND_ACK's fields."""
+    ack = await bounded(direct.send_command(command_long(command, *params)), 15,
+                        f"MavlinkDirect.send_command({command})")
+    assert ack.message_name == "COMMAND_ACK", f"no COMMAND_ACK for {command}: {ack}"
+    fields = json.loads(ack.fields_json)
+    assert fields["command"] == command, fields
+    return fields
+
+
+async def named_value_int(direct, name: str, pred, timeout: float):
+    """The first NAMED_VALUE_INT `name` whose value satisfies `pred` (MavlinkDirect)."""
+    def match(m):
+        f = json.loads(m.fields_json)
+        return f.get("name", "").rstrip("\x00") == name and pred(f["value"])
+    m = await wait_stream(direct.subscribe_message("NAMED_VALUE_INT"), match, timeout,
+                          f"NAMED_VALUE_INT {name}")
+    return json.loads(m.fields_json)["value"]
+
+
+@pytest.mark.sitl_speedup(4)
+def test_mavsdk_fires_through_raw_command_long(sitl):
+    """Action takes off; the launcher commands (no MAVSDK plugin knows them) go out as raw
+    COMMAND_LONG through MavlinkDirect, which waits for their COMMAND_ACK; the magazine is
+    read from NAMED_VALUE_INT and, after load_custom_xml(firedrone.xml), LAUNCHER_STATUS."""
+    async def body():
+        mavsdk, system = await connect(sitl.tcp_port)
+        try:
+            telemetry = TelemetryAsync(system)
+            action = ActionAsync(system)
+            direct = MavlinkDirectAsync(system)
+            await wait_connected(system)
+            await wait_stream(telemetry.subscribe_health(),
+                              lambda h: h.is_global_position_ok and h.is_home_position_ok,
+                              30, "health ok")
+            assert await named_value_int(direct, "ROCKETS", lambda v: True, 5) == 1
+
+            # On the ground the launcher refuses: DENIED comes back through MavlinkDirect too.
+            ack = await raw_command(direct, ARM_LAUNCHER, 1)
+            assert ack["result"] == MAV_RESULT_DENIED, ack
+
+            await bounded(action.set_takeoff_altitude(5.0), 5, "set_takeoff_altitude(5)")
+            await bounded(action.arm(), 15, "action.arm()")
+            await bounded(action.takeoff(), 15, "action.takeoff()")
+            await wait_stream(telemetry.subscribe_position(),
+                              lambda p: p.relative_altitude_m >= 4.8, 40, "5 m reached")
+            await wait_stream(telemetry.subscribe_position_velocity_ned(),
+                              lambda pv: abs(pv.velocity.down_m_s) < 0.05
+                              and abs(pv.position.down_m + 5.0) < 0.1,
+                              30, "settled at 5 m")
+
+            ack = await raw_command(direct, ARM_LAUNCHER, 1)
+            assert ack["result"] == MAV_RESULT_ACCEPTED, ack
+            assert await named_value_int(direct, "LNCH_ARM", lambda v: v == 1, 5) == 1
+
+            ack = await raw_command(direct, FIRE, 0)
+            assert ack["result"] == MAV_RESULT_ACCEPTED, ack
+            assert await named_value_int(direct, "ROCKETS", lambda v: v == 0, 5) == 0
+            assert await named_value_int(direct, "LNCH_ARM", lambda v: v == 0, 5) == 0
+
+            # With the dialect loaded, MavlinkDirect decodes LAUNCHER_STATUS by name as well
+            # (NaN fields come out as JSON null: no --scenario, nothing scored).
+            await bounded(direct.load_custom_xml(DIALECT_XML.read_text()), 5, "load_custom_xml")
+            st = await wait_stream(direct.subscribe_message("LAUNCHER_STATUS"),
+                                   lambda m: True, 5, "LAUNCHER_STATUS")
+            st = json.loads(st.fields_json)
+            assert (st["rounds_loaded"], st["armed"], st["through_window"]) == (0, 0, 0), st
+            assert st["last_launch_usec"] > 0 and st["miss_distance"] is None, st
+
+            ack = await raw_command(direct, FIRE, 0)
+            assert ack["result"] == MAV_RESULT_DENIED, f"fired from an empty magazine: {ack}"
+        finally:
+            mavsdk.destroy()
+
+    run(body(), 90)
