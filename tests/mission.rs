@@ -645,3 +645,58 @@ fn a_stock_do_set_servo_mission_item_fires() {
     assert_eq!(g.vehicle.autopilot().launcher().fired(), 1);
     assert_eq!(g.vehicle.autopilot().launcher().loaded(), 0);
 }
+
+#[test]
+fn the_legacy_float_protocol_uploads_and_downloads_too() {
+    let mut g = Gcs::new();
+    let items = six_items();
+    let legacy = |i: &MISSION_ITEM_INT_DATA| MISSION_ITEM_DATA {
+        param1: i.param1,
+        param2: i.param2,
+        param3: i.param3,
+        param4: i.param4,
+        x: (i.x as f64 * 1e-7) as f32,
+        y: (i.y as f64 * 1e-7) as f32,
+        z: i.z,
+        seq: i.seq,
+        command: i.command,
+        target_system: 1,
+        target_component: 1,
+        frame: i.frame,
+        current: 0,
+        autocontinue: 1,
+        mission_type: MISSION,
+    };
+    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: items.len() as u16,
+        target_system: 1,
+        target_component: 1,
+        mission_type: MISSION,
+        opaque_id: 0,
+    }));
+    // A legacy client answers the first request with MISSION_ITEM; the vehicle then asks with
+    // MISSION_REQUEST.
+    let mut asked_legacy = 0;
+    for i in &items {
+        let inbox = g.take();
+        asked_legacy += only!(inbox, MISSION_REQUEST).len();
+        g.send(MavMessage::MISSION_ITEM(legacy(i)));
+    }
+    assert_eq!(asked_legacy, items.len() - 1);
+    let ack = drain_acks(&mut g).pop().expect("ack");
+    assert_eq!(ack.mavtype, MavMissionResult::MAV_MISSION_ACCEPTED);
+    g.send(MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+        seq: 2,
+        target_system: 1,
+        target_component: 1,
+        mission_type: MISSION,
+    }));
+    let back = only!(g.take(), MISSION_ITEM).pop().expect("MISSION_ITEM");
+    // float degrees carry about 1e-6° (0.1 m) near 150°
+    assert!((back.x as f64 - (items[2].x as f64 * 1e-7)).abs() < 2e-6);
+    assert!((back.y as f64 - (items[2].y as f64 * 1e-7)).abs() < 2e-5);
+    assert_eq!(
+        (back.command, back.z, back.param1),
+        (items[2].command, 10.0, 1.0)
+    );
+}
