@@ -446,8 +446,9 @@ fn auto_flies_the_mission_jumps_twice_lands_and_disarms() {
     );
     assert!(g.vehicle.is_landed());
     let seqs: Vec<u16> = reached.iter().map(|r| r.0).collect();
-    // DO_JUMP with repeat 2: the two waypoints are flown three times.
-    assert_eq!(seqs, vec![1, 2, 3, 4, 2, 3, 4, 2, 3, 4, 5, 6], "{seqs:?}");
+    // DO_JUMP (4) with repeat 2: the two waypoints are flown three times; the jump itself is
+    // not reported as reached (as in ArduPilot).
+    assert_eq!(seqs, vec![1, 2, 3, 2, 3, 2, 3, 5, 6], "{seqs:?}");
     for (seq, at) in &reached {
         let i = &items[*seq as usize];
         if i.command == MavCmd::MAV_CMD_NAV_WAYPOINT {

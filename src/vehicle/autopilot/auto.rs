@@ -447,11 +447,12 @@ impl Autopilot {
                     if *left > 0 {
                         *left -= 1;
                     }
-                    self.finish_task();
+                    // Not reported as reached (ArduPilot consumes a jump silently).
                     self.auto.seq = to as usize;
                     self.auto.phase = AutoPhase::Begin;
                 } else {
-                    self.next_task();
+                    self.auto.seq += 1;
+                    self.auto.phase = AutoPhase::Begin;
                 }
             }
             Task::ChangeSpeed { speed } => {
