@@ -233,3 +233,33 @@ fn the_fence_refuses_targets_outside_and_a_breach_returns_home() {
         .expect("landed and disarmed");
     assert!(g.position().xy().norm() < 1.0);
 }
+
+#[test]
+fn battery_critical_lands_even_after_low_returned() {
+    let mut g = Gcs::airborne(10.0);
+    let used0 = g.vehicle.battery().consumed_mah;
+    // Low 20 mAh from now (RTL), critical 60 mAh from now (LAND).
+    set_param(
+        &mut g,
+        "BATT_LOW_MAH",
+        (16_000.0 - used0 - 20.0).round() as f32,
+    );
+    set_param(&mut g, "BATT_FS_LOW_ACT", 2.0);
+    set_param(
+        &mut g,
+        "BATT_CRT_MAH",
+        (16_000.0 - used0 - 60.0).round() as f32,
+    );
+    set_param(&mut g, "BATT_FS_CRT_ACT", 1.0);
+    g.run_until(60.0, |v| v.autopilot().mode() == FlightMode::Rtl)
+        .expect("low: RTL");
+    g.run_until(60.0, |v| v.autopilot().mode() == FlightMode::Land)
+        .expect("critical: LAND");
+    let said = texts(&mut g);
+    assert!(
+        said.iter().any(|t| t.starts_with("Battery 1 is critical")),
+        "{said:?}"
+    );
+    g.run_until(60.0, |v| !v.autopilot().is_armed())
+        .expect("landed and disarmed");
+}
