@@ -1,5 +1,5 @@
 //! A ground station over real loopback TCP against the binary (at 10× real time): read all
-//! parameters, set one and read it back after a restart, GUIDED, arm, take off to 32 m, LOCAL_NED
+//! parameters, set one and read it back after a restart (with an uploaded mission), GUIDED, arm, take off to 32 m, LOCAL_NED
 //! point, GLOBAL point, LOCAL_OFFSET_NED altitude change, hold under a datagram flood, land,
 //! disarm. Positions and acknowledgements are asserted with numbers.
 #![allow(deprecated)]
@@ -212,6 +212,49 @@ fn guided_flight_over_tcp_with_parameters_surviving_a_restart() {
         )
         .is_some()
     );
+    // A two-item mission (home and a take-off to 12 m), uploaded before the restart too.
+    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 2,
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        opaque_id: 0,
+    }));
+    for seq in 0..2u16 {
+        assert!(
+            g.wait(
+                3.0,
+                |m| matches!(m, MavMessage::MISSION_REQUEST_INT(r) if r.seq == seq)
+            )
+            .is_some(),
+            "item {seq} requested"
+        );
+        g.send(MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+            seq,
+            command: if seq == 0 {
+                MavCmd::MAV_CMD_NAV_WAYPOINT
+            } else {
+                MavCmd::MAV_CMD_NAV_TAKEOFF
+            },
+            frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            z: 12.0,
+            target_system: 1,
+            target_component: 1,
+            autocontinue: 1,
+            ..Default::default()
+        }));
+    }
+    assert!(
+        g.wait(3.0, |m| matches!(m, MavMessage::MISSION_ACK(a)
+            if a.mavtype == MavMissionResult::MAV_MISSION_ACCEPTED))
+            .is_some()
+    );
+    // The state directory has it once the loop has written it.
+    let mission_file = state.path().join("mission.toml");
+    let end = Instant::now() + Duration::from_secs(3);
+    while !mission_file.exists() && Instant::now() < end {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     drop(g);
     drop(sitl);
     let _sitl = start(tcp, udp, state.path(), false);
@@ -221,6 +264,22 @@ fn guided_flight_over_tcp_with_parameters_surviving_a_restart() {
         700.0,
         "persisted across the restart"
     );
+    g.send(MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+        seq: 1,
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    }));
+    match g.wait(3.0, |m| matches!(m, MavMessage::MISSION_ITEM_INT(_))) {
+        Some(MavMessage::MISSION_ITEM_INT(i)) => {
+            assert_eq!(
+                (i.command, i.z),
+                (MavCmd::MAV_CMD_NAV_TAKEOFF, 12.0),
+                "mission persisted"
+            )
+        }
+        _ => panic!("no mission item after the restart"),
+    }
 
     // GUIDED, arm, take off to 32 m.
     assert_eq!(
