@@ -1,6 +1,6 @@
 //! A ground station over real loopback TCP against the binary (at 10× real time): read all
-//! parameters, set one and read it back after a restart (with an uploaded mission), GUIDED, arm, take off to 32 m, LOCAL_NED
-//! point, GLOBAL point, LOCAL_OFFSET_NED altitude change, hold under a datagram flood, land,
+//! parameters, set one and upload a mission, read both back after a restart, GUIDED, arm,
+//! take off to 32 m, LOCAL_NED point, GLOBAL point, LOCAL_OFFSET_NED altitude change, hold under a datagram flood, land,
 //! disarm. Positions and acknowledgements are asserted with numbers.
 #![allow(deprecated)]
 
