@@ -11,18 +11,8 @@ use firedrone_sitl::vehicle::FlightMode;
 use nalgebra::Vector3;
 
 fn set_param(g: &mut Gcs, name: &str, value: f32) {
-    g.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-        param_value: value,
-        target_system: 1,
-        target_component: 1,
-        param_id: name.into(),
-        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
-    }));
-    let echoed = only!(g.take(), PARAM_VALUE);
-    assert!(
-        echoed.iter().any(|p| p.param_value == value),
-        "{name} = {value} not accepted"
-    );
+    assert!(g.set_param(name, value), "{name} = {value} not accepted");
+    g.take();
 }
 
 fn gcs_heartbeat(g: &mut Gcs) {

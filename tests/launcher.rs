@@ -7,7 +7,7 @@
 mod common;
 
 use common::gcs::Gcs;
-use firedrone_sitl::dynamics::{Facade, Outcome};
+use firedrone_sitl::dynamics::Outcome;
 use firedrone_sitl::mavlink::dialect::*;
 use nalgebra::Vector3;
 
@@ -92,13 +92,7 @@ fn interlocks_refuse_with_their_reasons() {
 #[test]
 fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
     let mut g = Gcs::airborne(32.0);
-    g.vehicle.set_facade(Some(Facade {
-        point: Vector3::new(3.0, 0.0, 0.0),
-        normal: Vector3::new(-1.0, 0.0, 0.0),
-        window_centre: Vector3::new(3.0, 0.0, -32.1),
-        window_width: 1.2,
-        window_height: 1.0,
-    }));
+    g.vehicle.set_facade(Some(common::window_north(3.0, 32.1)));
     assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
     g.run(1.0);
     let (rockets, armed) = launcher_values(&mut g);
@@ -168,13 +162,7 @@ fn fire_once_even_if_retransmitted_then_the_magazine_is_empty() {
         g.position()
     );
     // A parameter change does not bring the rocket back.
-    g.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-        param_value: 600.0,
-        target_system: 1,
-        target_component: 1,
-        param_id: "WPNAV_SPEED".into(),
-        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
-    }));
+    assert!(g.set_param("WPNAV_SPEED", 600.0));
     assert!((g.vehicle.world().plant().airframe().mass - mass_after).abs() < 1e-12);
 }
 
@@ -187,40 +175,19 @@ fn the_launcher_goes_safe_on_landing() {
     assert!(!g.vehicle.autopilot().launcher().is_armed());
 }
 
-fn set_param(g: &mut Gcs, name: &str, value: f32) {
-    g.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
-        param_value: value,
-        target_system: 1,
-        target_component: 1,
-        param_id: name.into(),
-        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
-    }));
-}
-
-/// The window of the paper's case, 3 m north of a vehicle hovering at 32 m.
-fn window_3m_north() -> Facade {
-    Facade {
-        point: Vector3::new(3.0, 0.0, 0.0),
-        normal: Vector3::new(-1.0, 0.0, 0.0),
-        window_centre: Vector3::new(3.0, 0.0, -32.0),
-        window_width: 1.2,
-        window_height: 1.0,
-    }
-}
-
 #[test]
 fn the_range_check_refuses_too_near_too_far_and_no_target() {
     let mut g = Gcs::airborne(32.0);
     assert_eq!(arm_launcher(&mut g, true), ACCEPTED);
     // A range limit with no target to measure against.
-    set_param(&mut g, "LNCH_RNG_MAX", 10.0);
+    g.set_param("LNCH_RNG_MAX", 10.0);
     g.take();
     assert_eq!(fire(&mut g, 0), DENIED);
     let text = last_text(&mut g);
     assert!(text.contains("range check on but no target"), "{text}");
-    g.vehicle.set_facade(Some(window_3m_north()));
+    g.vehicle.set_facade(Some(common::window_north(3.0, 32.0)));
     // The window is 3 m away: too near for a 4 m minimum, too far for a 2 m maximum.
-    set_param(&mut g, "LNCH_RNG_MIN", 4.0);
+    g.set_param("LNCH_RNG_MIN", 4.0);
     g.take();
     assert_eq!(fire(&mut g, 0), DENIED);
     let text = last_text(&mut g);
@@ -228,15 +195,15 @@ fn the_range_check_refuses_too_near_too_far_and_no_target() {
         text.contains("target 3.0 m, nearer than LNCH_RNG_MIN 4.0"),
         "{text}"
     );
-    set_param(&mut g, "LNCH_RNG_MIN", 1.0);
-    set_param(&mut g, "LNCH_RNG_MAX", 2.0);
+    g.set_param("LNCH_RNG_MIN", 1.0);
+    g.set_param("LNCH_RNG_MAX", 2.0);
     g.take();
     assert_eq!(fire(&mut g, 0), DENIED);
     let text = last_text(&mut g);
     assert!(text.contains("beyond LNCH_RNG_MAX 2.0"), "{text}");
     assert_eq!(g.vehicle.autopilot().launcher().loaded(), 1);
     // Inside [1, 5] m it fires.
-    set_param(&mut g, "LNCH_RNG_MAX", 5.0);
+    g.set_param("LNCH_RNG_MAX", 5.0);
     assert_eq!(fire(&mut g, 0), ACCEPTED);
     assert_eq!(g.vehicle.autopilot().launcher().loaded(), 0);
 }
@@ -244,7 +211,7 @@ fn the_range_check_refuses_too_near_too_far_and_no_target() {
 #[test]
 fn do_set_servo_on_the_trigger_output_fires() {
     let mut g = Gcs::airborne(32.0);
-    g.vehicle.set_facade(Some(window_3m_north()));
+    g.vehicle.set_facade(Some(common::window_north(3.0, 32.0)));
     let servo = |g: &mut Gcs, ch: f32, pwm: f32| {
         g.command(
             MavCmd::MAV_CMD_DO_SET_SERVO,

@@ -6,7 +6,7 @@
 mod common;
 
 use common::gcs::{Gcs, HOME};
-use firedrone_sitl::dynamics::{Facade, Outcome};
+use firedrone_sitl::dynamics::Outcome;
 use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::vehicle::{FlightMode, MissionState};
 use mavlink::MessageData;
@@ -130,6 +130,11 @@ fn upload(g: &mut Gcs, items: &[MISSION_ITEM_INT_DATA]) -> MISSION_ACK_DATA {
     panic!("upload did not finish");
 }
 
+fn upload_ok(g: &mut Gcs, items: &[MISSION_ITEM_INT_DATA]) {
+    let result = upload(g, items).mavtype;
+    assert_eq!(result, MavMissionResult::MAV_MISSION_ACCEPTED);
+}
+
 /// Downloads the mission: MISSION_REQUEST_LIST, then each item.
 fn download(g: &mut Gcs) -> Vec<MISSION_ITEM_INT_DATA> {
     g.take();
@@ -186,10 +191,7 @@ fn same_item(a: &MISSION_ITEM_INT_DATA, b: &MISSION_ITEM_INT_DATA) -> bool {
 fn a_six_item_mission_downloads_field_for_field() {
     let mut g = Gcs::new();
     let items = six_items();
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     let back = download(&mut g);
     assert_eq!(back.len(), 7, "home and six items");
     // Item 0 is home where it is (the vehicle's own), the rest exactly as uploaded.
@@ -415,10 +417,7 @@ fn ned(i: &MISSION_ITEM_INT_DATA) -> Vector3<f64> {
 fn auto_flies_the_mission_jumps_twice_lands_and_disarms() {
     let mut g = Gcs::new();
     let items = six_items();
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     // AUTO cannot be armed; arm in GUIDED on the ground, then AUTO starts with the take-off.
     g.run(0.5);
     assert_eq!(g.set_mode(4), MavResult::MAV_RESULT_ACCEPTED);
@@ -492,10 +491,7 @@ fn pause_holds_and_continue_goes_on() {
         ),
         item(2, MAV_CMD_NAV_LOITER_UNLIM, [0.0; 4], 40.0, 0.0, 10.0),
     ];
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     assert_eq!(g.set_mode(3), MavResult::MAV_RESULT_ACCEPTED);
     g.run(3.0);
     assert_eq!(
@@ -544,10 +540,7 @@ fn on_the_ground_auto_needs_a_takeoff_first() {
         home_item(),
         item(1, MAV_CMD_NAV_WAYPOINT, [0.0; 4], 10.0, 0.0, 10.0),
     ];
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     g.run(0.5);
     g.set_mode(4);
     g.arm();
@@ -567,13 +560,7 @@ fn on_the_ground_auto_needs_a_takeoff_first() {
 #[test]
 fn the_fire_command_works_as_a_mission_item() {
     let mut g = Gcs::new();
-    g.vehicle.set_facade(Some(Facade {
-        point: Vector3::new(3.0, 0.0, 0.0),
-        normal: Vector3::new(-1.0, 0.0, 0.0),
-        window_centre: Vector3::new(3.0, 0.0, -32.0),
-        window_width: 1.2,
-        window_height: 1.0,
-    }));
+    g.vehicle.set_facade(Some(common::window_north(3.0, 32.0)));
     use MavCmd::*;
     let items = vec![
         home_item(),
@@ -598,10 +585,7 @@ fn the_fire_command_works_as_a_mission_item() {
         ),
         item(6, MAV_CMD_NAV_RETURN_TO_LAUNCH, [0.0; 4], 0.0, 0.0, 0.0),
     ];
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     g.run(0.5);
     g.set_mode(4);
     g.arm();
@@ -637,10 +621,7 @@ fn a_stock_do_set_servo_mission_item_fires() {
         do_item(2, MAV_CMD_DO_SET_SERVO, [9.0, 1900.0, 0.0, 0.0]),
         item(3, MAV_CMD_NAV_LOITER_UNLIM, [0.0; 4], 0.0, 0.0, 32.0),
     ];
-    assert_eq!(
-        upload(&mut g, &items).mavtype,
-        MavMissionResult::MAV_MISSION_ACCEPTED
-    );
+    upload_ok(&mut g, &items);
     assert_eq!(g.set_mode(3), MavResult::MAV_RESULT_ACCEPTED);
     g.run(1.0);
     assert_eq!(g.vehicle.autopilot().launcher().fired(), 1);

@@ -118,6 +118,20 @@ impl Gcs {
         std::mem::take(&mut self.inbox)
     }
 
+    /// PARAM_SET by name; returns whether the vehicle echoed the new value.
+    pub fn set_param(&mut self, name: &str, value: f32) -> bool {
+        self.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: value,
+            target_system: 1,
+            target_component: 1,
+            param_id: name.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }));
+        self.inbox
+            .iter()
+            .any(|m| matches!(m, MavMessage::PARAM_VALUE(p) if p.param_value == value))
+    }
+
     /// Takes the COMMAND_ACKs out of the inbox, leaving everything else in it.
     pub fn acks(&mut self) -> Vec<COMMAND_ACK_DATA> {
         let (acks, rest): (Vec<_>, Vec<_>) = self

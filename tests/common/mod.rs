@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
+use firedrone_sitl::dynamics::Facade;
 use firedrone_sitl::params::VehicleConfig;
+use nalgebra::Vector3;
 
 pub mod gcs;
 pub mod sitl;
@@ -24,6 +26,18 @@ pub fn typical_cq() -> VehicleConfig {
         repo_path("params/firedrone-typical-cq.toml"),
     ])
     .expect("typical-cq overlay loads")
+}
+
+/// A 1.2 m × 1.0 m window `ahead` m north of home, centred `height` m up, in a wall facing
+/// south (the paper's case turned to face north).
+pub fn window_north(ahead: f64, height: f64) -> Facade {
+    Facade {
+        point: Vector3::new(ahead, 0.0, 0.0),
+        normal: Vector3::new(-1.0, 0.0, 0.0),
+        window_centre: Vector3::new(ahead, 0.0, -height),
+        window_width: 1.2,
+        window_height: 1.0,
+    }
 }
 
 /// A small deterministic pseudo-random sequence (xorshift), so tests need no seed crate.
