@@ -682,3 +682,87 @@ fn the_legacy_float_protocol_uploads_and_downloads_too() {
         (items[2].command, 10.0, 1.0)
     );
 }
+
+/// Thousands of well-framed but random mission, stick and servo messages: no panic, the stored
+/// mission stays valid (whatever was accepted), and the vehicle still answers afterwards.
+#[test]
+fn random_mission_and_stick_traffic_is_refused_or_handled() {
+    let mut g = Gcs::airborne(10.0);
+    let mut rng = common::Rng(0x5eed_f00d);
+    let pick = |rng: &mut common::Rng, xs: &[f32]| xs[(rng.next_f64() * xs.len() as f64) as usize];
+    let weird = [
+        0.0,
+        1.0,
+        -1.0,
+        f32::NAN,
+        f32::INFINITY,
+        -1e30,
+        1e30,
+        2.0,
+        9.0,
+        1900.0,
+    ];
+    let commands = [
+        16u16, 17, 19, 20, 21, 22, 112, 115, 177, 178, 179, 183, 193, 300, 50000, 50001,
+    ];
+    for n in 0..4000 {
+        let cmd = commands[(rng.next_f64() * commands.len() as f64) as usize];
+        let p: Vec<f32> = (0..4).map(|_| pick(&mut rng, &weird)).collect();
+        let command = <MavCmd as num_traits::FromPrimitive>::from_u16(cmd).unwrap();
+        let frame = [0u8, 1, 2, 3, 5, 6, 10][(rng.next_f64() * 7.0) as usize];
+        let frame = <MavFrame as num_traits::FromPrimitive>::from_u8(frame).unwrap();
+        let msg = match n % 6 {
+            0 => MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+                count: (rng.next_f64() * 12.0) as u16 * if n % 50 == 0 { 1000 } else { 1 },
+                target_system: 1,
+                target_component: 1,
+                mission_type: MISSION,
+                opaque_id: 0,
+            }),
+            1 | 2 => MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+                param1: p[0],
+                param2: p[1],
+                param3: p[2],
+                param4: p[3],
+                x: (rng.next_f64() * 4e9 - 2e9) as i32,
+                y: (rng.next_f64() * 4e9 - 2e9) as i32,
+                z: pick(&mut rng, &weird),
+                seq: (rng.next_f64() * 12.0) as u16,
+                command,
+                frame,
+                current: (rng.next_f64() * 3.0) as u8,
+                ..item(0, command, [0.0; 4], 0.0, 0.0, 0.0)
+            }),
+            3 => MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
+                x: (rng.next_f64() * 65535.0 - 32768.0) as i16,
+                y: (rng.next_f64() * 65535.0 - 32768.0) as i16,
+                z: (rng.next_f64() * 65535.0 - 32768.0) as i16,
+                r: (rng.next_f64() * 65535.0 - 32768.0) as i16,
+                target: 1,
+                ..Default::default()
+            }),
+            4 => MavMessage::COMMAND_LONG(common::gcs::command_long(
+                command,
+                [p[0], p[1], p[2], p[3], pick(&mut rng, &weird), 0.0, 0.0],
+            )),
+            _ => MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA {
+                seq: (rng.next_f64() * 20.0) as u16,
+                target_system: 1,
+                target_component: 1,
+            }),
+        };
+        g.send(msg);
+        if n % 20 == 0 {
+            g.run(0.05);
+        }
+        assert!(g.inbox.len() < 10_000, "the replies grow without bound");
+        g.take();
+    }
+    // Whatever was stored downloads cleanly, and the vehicle still answers a command.
+    let stored = download(&mut g);
+    assert!(!stored.is_empty());
+    assert_eq!(
+        g.command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [0.0; 7]),
+        MavResult::MAV_RESULT_ACCEPTED
+    );
+}
