@@ -192,3 +192,21 @@ fn lost_sticks_make_the_vehicle_hold_in_loiter() {
     assert!(g.vehicle.estimate().velocity.norm() < 0.05);
     let _ = Vector3::<f64>::zeros();
 }
+
+#[test]
+fn without_sticks_stabilize_keeps_the_throttle_low_and_loiter_holds() {
+    let mut g = Gcs::new();
+    g.run(0.5);
+    assert_eq!(g.set_mode(STABILIZE), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.arm(), MavResult::MAV_RESULT_ACCEPTED);
+    g.run(3.0);
+    assert!(
+        g.vehicle.is_landed() && g.position().z.abs() < 0.01,
+        "{}",
+        g.position()
+    );
+    // LOITER with no sticks ever sent holds where it is (here: on the ground).
+    assert_eq!(g.set_mode(LOITER), MavResult::MAV_RESULT_ACCEPTED);
+    g.run(3.0);
+    assert!(g.vehicle.is_landed());
+}

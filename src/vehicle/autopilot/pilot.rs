@@ -166,7 +166,16 @@ impl Autopilot {
             Some(s) => s,
             None => {
                 self.sticks_lost(estimate, landed);
-                Sticks::CENTRED
+                // No pilot: centred sticks, and in STABILIZE (no altitude hold) the throttle
+                // low, as ArduCopter without a radio.
+                Sticks {
+                    throttle: if self.mode == FlightMode::Stabilize {
+                        0.0
+                    } else {
+                        0.5
+                    },
+                    ..Sticks::CENTRED
+                }
             }
         };
         let c = self.pilot;
