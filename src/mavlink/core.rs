@@ -20,7 +20,7 @@ use super::telemetry;
 use crate::control::YawTarget;
 use crate::params::PARAMS;
 use crate::sim::{SimTime, SimVehicle};
-use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity, Sticks};
+use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity};
 
 /// A peer: one UDP address or TCP connection, named by the I/O layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -98,8 +98,8 @@ pub struct MavlinkVehicle {
     missions: MissionService,
     /// The id of the last STATUSTEXT sent in chunks.
     statustext_id: u16,
-    /// RC_CHANNELS_OVERRIDE's roll, pitch, throttle and yaw, µs (0: released).
-    rc_override: [u16; 4],
+    /// RC_CHANNELS_OVERRIDE's channels so far.
+    rc_override: super::sticks::RcOverride,
     /// Mission sequence number and state in the last MISSION_CURRENT: a change is sent at once.
     mission_announced: Option<(usize, MissionState)>,
 }
@@ -117,7 +117,7 @@ impl MavlinkVehicle {
             unix_epoch_us,
             missions: MissionService::default(),
             statustext_id: 0,
-            rc_override: [0; 4],
+            rc_override: Default::default(),
             mission_announced: None,
         }
     }
@@ -508,26 +508,7 @@ impl MavlinkVehicle {
                             frame.system_id
                         ),
                     );
-                } else if m.z >= 0 {
-                    // ArduCopter's axes: x pitch (+ forward), y roll (+ right), z throttle
-                    // 0..1000, r yaw (+ clockwise); INT16_MAX leaves an axis centred.
-                    let axis = |a: i16| {
-                        if a == i16::MAX {
-                            0.0
-                        } else {
-                            a as f64 / 1000.0
-                        }
-                    };
-                    let sticks = Sticks {
-                        forward: axis(m.x),
-                        right: axis(m.y),
-                        throttle: if m.z == i16::MAX {
-                            0.5
-                        } else {
-                            m.z as f64 / 1000.0
-                        },
-                        yaw: axis(m.r),
-                    };
+                } else if let Some(sticks) = super::sticks::from_manual_control(m) {
                     v.autopilot_mut().gcs_heard(now);
                     if let Err(r) = v.autopilot_mut().set_sticks(sticks, now) {
                         self.status_text(sysid, Severity::Warning, &r.0);
@@ -544,37 +525,10 @@ impl MavlinkVehicle {
                             frame.system_id
                         ),
                     );
-                } else {
-                    // Channels 1-4 (RCMAP defaults): 0 releases, UINT16_MAX leaves as it was.
-                    for (slot, value) in self.rc_override.iter_mut().zip([
-                        r.chan1_raw,
-                        r.chan2_raw,
-                        r.chan3_raw,
-                        r.chan4_raw,
-                    ]) {
-                        if value != u16::MAX {
-                            *slot = value;
-                        }
-                    }
-                    let pwm = |v: u16, released: f64| {
-                        if v == 0 {
-                            released
-                        } else {
-                            (f64::from(v.clamp(1000, 2000)) - 1500.0) / 500.0
-                        }
-                    };
-                    let [roll, pitch, throttle, yaw] = self.rc_override;
-                    let sticks = Sticks {
-                        forward: -pwm(pitch, 0.0), // low PWM on the pitch channel is forward
-                        right: pwm(roll, 0.0),
-                        throttle: (pwm(throttle, -1.0) + 1.0) / 2.0,
-                        yaw: pwm(yaw, 0.0),
-                    };
-                    if self.rc_override.iter().any(|&c| c != 0)
-                        && let Err(r) = v.autopilot_mut().set_sticks(sticks, now)
-                    {
-                        self.status_text(sysid, Severity::Warning, &r.0);
-                    }
+                } else if let Some(sticks) = self.rc_override.apply(r)
+                    && let Err(r) = v.autopilot_mut().set_sticks(sticks, now)
+                {
+                    self.status_text(sysid, Severity::Warning, &r.0);
                 }
             }
             MavMessage::MISSION_REQUEST_LIST(m) if for_us(m.target_system, m.target_component) => {

@@ -7,5 +7,6 @@ pub mod core;
 pub mod dialect;
 pub mod identity;
 pub mod mission;
+pub mod sticks;
 pub mod streams;
 pub mod telemetry;
