@@ -67,6 +67,17 @@ const MAX_STATUSTEXT_CHUNKS: usize = 4;
 /// Up to this speedup telemetry keeps its rates in simulated time.
 const MAX_STREAM_SPEEDUP: f64 = 10.0;
 
+/// A mission item as both MISSION_ITEM_INT and the legacy MISSION_ITEM carry it.
+struct IncomingItem {
+    seq: u16,
+    current: u8,
+    mission_type: MavMissionType,
+    /// Frame, latitude and longitude (degrees), altitude: for a guided go-to (current = 2).
+    guided: (MavFrame, f64, f64, f64),
+    wire: Result<super::mission::WireItem, super::mission::ItemError>,
+    legacy: bool,
+}
+
 /// A command as both COMMAND_LONG and COMMAND_INT carry it.
 #[derive(Clone, Copy, Debug)]
 struct Command {
@@ -159,25 +170,33 @@ impl MavlinkVehicle {
         }
     }
 
-    /// MISSION_ITEM(_INT) with current = 2: a guided go-to (ArduPilot's convention).
-    fn guided_item(
+    /// MISSION_ITEM(_INT): with current = 2 a guided go-to (ArduPilot's convention), otherwise
+    /// an item of a mission upload; fence and rally items are refused.
+    fn mission_item(
         &mut self,
         link: LinkId,
         frame: &Frame,
-        target: (MavFrame, f64, f64, f64),
-        mission_type: MavMissionType,
+        item: IncomingItem,
         v: &mut SimVehicle,
     ) {
         let sysid = v.autopilot().sysid();
-        let (f, lat, lon, alt) = target;
-        let code = match self.guided_mission_item(f, lat, lon, alt, v) {
-            Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
-            Err(r) => {
-                self.status_text(sysid, Severity::Warning, &r.0);
-                MavMissionResult::MAV_MISSION_ERROR
-            }
-        };
-        self.mission_ack(link, frame, code, mission_type, sysid);
+        if item.current == 2 {
+            let (f, lat, lon, alt) = item.guided;
+            let code = match self.guided_mission_item(f, lat, lon, alt, v) {
+                Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
+                Err(r) => {
+                    self.status_text(sysid, Severity::Warning, &r.0);
+                    MavMissionResult::MAV_MISSION_ERROR
+                }
+            };
+            self.mission_ack(link, frame, code, item.mission_type, sysid);
+        } else if item.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+            let sender = (frame.system_id, frame.component_id);
+            self.upload_item(link, sender, item.seq, item.wire, item.legacy, v);
+        } else {
+            let code = MavMissionResult::MAV_MISSION_UNSUPPORTED;
+            self.mission_ack(link, frame, code, item.mission_type, sysid);
+        }
     }
 
     /// A mission item of an upload: stored, or refused with its MAV_MISSION_RESULT.
@@ -557,26 +576,26 @@ impl MavlinkVehicle {
                 self.deliver(link, sysid, replies);
             }
             MavMessage::MISSION_ITEM_INT(m) if for_us(m.target_system, m.target_component) => {
-                if m.current == 2 {
-                    let target = (m.frame, m.x as f64 * 1e-7, m.y as f64 * 1e-7, m.z as f64);
-                    self.guided_item(link, frame, target, m.mission_type, v);
-                } else if m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
-                    self.upload_item(link, sender, m.seq, wire_of_int(m), false, v);
-                } else {
-                    let code = MavMissionResult::MAV_MISSION_UNSUPPORTED;
-                    self.mission_ack(link, frame, code, m.mission_type, sysid);
-                }
+                let item = IncomingItem {
+                    seq: m.seq,
+                    current: m.current,
+                    mission_type: m.mission_type,
+                    guided: (m.frame, m.x as f64 * 1e-7, m.y as f64 * 1e-7, m.z as f64),
+                    wire: Ok(wire_of_int(m)),
+                    legacy: false,
+                };
+                self.mission_item(link, frame, item, v);
             }
             MavMessage::MISSION_ITEM(m) if for_us(m.target_system, m.target_component) => {
-                if m.current == 2 {
-                    let target = (m.frame, m.x as f64, m.y as f64, m.z as f64);
-                    self.guided_item(link, frame, target, m.mission_type, v);
-                } else if m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
-                    self.upload_item(link, sender, m.seq, wire_of_float(m), true, v);
-                } else {
-                    let code = MavMissionResult::MAV_MISSION_UNSUPPORTED;
-                    self.mission_ack(link, frame, code, m.mission_type, sysid);
-                }
+                let item = IncomingItem {
+                    seq: m.seq,
+                    current: m.current,
+                    mission_type: m.mission_type,
+                    guided: (m.frame, m.x as f64, m.y as f64, m.z as f64),
+                    wire: wire_of_float(m),
+                    legacy: true,
+                };
+                self.mission_item(link, frame, item, v);
             }
             MavMessage::MISSION_ACK(m) if for_us(m.target_system, m.target_component) => {
                 self.missions.client_ack(link.0, sender, m);
@@ -945,7 +964,7 @@ impl MavlinkVehicle {
                     1.0 => false,
                     x => return Err(Refusal(format!("Pause/continue: param1 {x} (0 or 1)"))),
                 };
-                v.autopilot_mut().pause_mission(pause, &estimate)?;
+                v.autopilot_mut().pause_mission(pause)?;
                 Ok(ACCEPTED)
             }
             183 => {

@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::mavlink::dialect::*;
 use crate::sim::SimTime;
-use crate::vehicle::GeoPoint;
 use crate::vehicle::mission::{Altitude, Place, Plan, Task};
+use crate::vehicle::{GeoPoint, Severity};
 
 /// Items a mission may hold (home included), like a flight controller's storage.
 pub const MAX_ITEMS: usize = 700;
@@ -125,7 +125,7 @@ impl MissionService {
             return (
                 vec![
                     Reply::Text(
-                        crate::vehicle::Severity::Warning,
+                        Severity::Warning,
                         "Mission upload busy with another GCS".into(),
                     ),
                     ack(peer, MavMissionResult::MAV_MISSION_DENIED, m.mission_type),
@@ -138,7 +138,7 @@ impl MissionService {
             return (
                 vec![
                     Reply::Text(
-                        crate::vehicle::Severity::Warning,
+                        Severity::Warning,
                         format!("Only {MAX_ITEMS} items are supported"),
                     ),
                     ack(peer, MavMissionResult::MAV_MISSION_NO_SPACE, m.mission_type),
@@ -184,7 +184,7 @@ impl MissionService {
         now: SimTime,
     ) -> (Vec<Reply>, Option<Plan>) {
         let mission = MavMissionType::MAV_MISSION_TYPE_MISSION;
-        let Some((l, upload)) = self
+        let Some((_, upload)) = self
             .upload
             .as_mut()
             .filter(|(l, u)| *l == link && u.peer == peer)
@@ -192,7 +192,7 @@ impl MissionService {
             return (
                 vec![
                     Reply::Text(
-                        crate::vehicle::Severity::Warning,
+                        Severity::Warning,
                         "Mission item without an upload (send MISSION_COUNT first)".into(),
                     ),
                     ack(peer, MavMissionResult::MAV_MISSION_ERROR, mission),
@@ -200,7 +200,6 @@ impl MissionService {
                 None,
             );
         };
-        let _ = l;
         upload.legacy = legacy;
         let expected = upload.items.len() as u16;
         if seq != expected {
@@ -232,7 +231,7 @@ impl MissionService {
                 return (
                     vec![
                         Reply::Text(
-                            crate::vehicle::Severity::Warning,
+                            Severity::Warning,
                             format!("Mission item {seq}: {}", e.reason),
                         ),
                         ack(peer, e.result, mission),
@@ -254,7 +253,7 @@ impl MissionService {
             Err(e) => {
                 return (
                     vec![
-                        Reply::Text(crate::vehicle::Severity::Warning, e.reason),
+                        Reply::Text(Severity::Warning, e.reason),
                         ack(peer, e.result, mission),
                     ],
                     None,
@@ -265,10 +264,7 @@ impl MissionService {
         self.changed = true;
         (
             vec![
-                Reply::Text(
-                    crate::vehicle::Severity::Info,
-                    "Flight plan received".into(),
-                ),
+                Reply::Text(Severity::Info, "Flight plan received".into()),
                 ack(peer, MavMissionResult::MAV_MISSION_ACCEPTED, mission),
             ],
             Some(plan),
@@ -336,10 +332,7 @@ impl MissionService {
             *i
         } else {
             return vec![
-                Reply::Text(
-                    crate::vehicle::Severity::Warning,
-                    format!("Mission: no item {seq}"),
-                ),
+                Reply::Text(Severity::Warning, format!("Mission: no item {seq}")),
                 ack(
                     peer,
                     MavMissionResult::MAV_MISSION_INVALID_SEQUENCE,
@@ -387,10 +380,7 @@ impl MissionService {
             return Some((
                 link,
                 vec![
-                    Reply::Text(
-                        crate::vehicle::Severity::Warning,
-                        "Mission upload timeout".into(),
-                    ),
+                    Reply::Text(Severity::Warning, "Mission upload timeout".into()),
                     ack(
                         peer,
                         MavMissionResult::MAV_MISSION_OPERATION_CANCELLED,
@@ -491,8 +481,8 @@ fn item_message(peer: (u8, u8), seq: u16, i: &WireItem, legacy: bool) -> MavMess
 }
 
 /// MISSION_ITEM_INT as stored.
-pub fn wire_of_int(m: &MISSION_ITEM_INT_DATA) -> Result<WireItem, ItemError> {
-    Ok(WireItem {
+pub fn wire_of_int(m: &MISSION_ITEM_INT_DATA) -> WireItem {
+    WireItem {
         command: m.command as u16,
         frame: m.frame as u8,
         autocontinue: m.autocontinue,
@@ -500,7 +490,7 @@ pub fn wire_of_int(m: &MISSION_ITEM_INT_DATA) -> Result<WireItem, ItemError> {
         x: m.x,
         y: m.y,
         z: m.z,
-    })
+    }
 }
 
 /// Legacy MISSION_ITEM (float degrees) as stored.

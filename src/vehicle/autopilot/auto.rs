@@ -37,7 +37,8 @@ pub(super) enum AutoPhase {
         radius: f64,
         hold_s: f64,
     },
-    /// At the target; `until` None holds for ever (LOITER_UNLIM).
+    /// At the target (or waiting: CONDITION_DELAY); `until` None holds for ever
+    /// (LOITER_UNLIM).
     Hold {
         target: Vector3<f64>,
         until: Option<SimTime>,
@@ -46,10 +47,6 @@ pub(super) enum AutoPhase {
         target: Vector3<f64>,
     },
     Rtl,
-    Delay {
-        target: Vector3<f64>,
-        until: SimTime,
-    },
     Turn {
         target: Vector3<f64>,
         started: SimTime,
@@ -151,11 +148,7 @@ impl Autopilot {
     }
 
     /// MAV_CMD_DO_PAUSE_CONTINUE in AUTO: hold where the vehicle is, or go on.
-    pub fn pause_mission(
-        &mut self,
-        pause: bool,
-        estimate: &Estimate,
-    ) -> Result<(), super::Refusal> {
+    pub fn pause_mission(&mut self, pause: bool) -> Result<(), super::Refusal> {
         if self.mode != crate::vehicle::FlightMode::Auto {
             return Err(super::Refusal::new(if pause {
                 "Failed to pause: not in AUTO"
@@ -164,7 +157,6 @@ impl Autopilot {
             }));
         }
         if pause {
-            let _ = estimate;
             if self.auto.paused_at.is_none() {
                 self.auto.paused_at = Some(None);
                 self.auto.state = MissionState::Paused;
@@ -288,13 +280,6 @@ impl Autopilot {
                     }
                     return hold(target, self.heading);
                 }
-                AutoPhase::Delay { target, until } => {
-                    if now >= until {
-                        self.next_task();
-                        continue;
-                    }
-                    return hold(target, self.heading);
-                }
                 AutoPhase::Turn { target, started } => {
                     let error = wrap_pi(self.heading - estimate.heading()).abs();
                     if error < YAW_DONE_RAD
@@ -355,7 +340,6 @@ impl Autopilot {
             self.mission_complete(here);
             return true;
         };
-        let hold_here = Vector3::new(self.hold.x, self.hold.y, self.hold.z);
         match task {
             Task::Home => self.next_task(),
             Task::Takeoff { altitude } => {
@@ -421,9 +405,9 @@ impl Autopilot {
                 self.auto.phase = AutoPhase::Rtl;
             }
             Task::Delay { seconds } => {
-                self.auto.phase = AutoPhase::Delay {
-                    target: hold_here,
-                    until: now.after_micros((seconds.max(0.0) * 1e6) as u64),
+                self.auto.phase = AutoPhase::Hold {
+                    target: self.hold,
+                    until: Some(now.after_micros((seconds.max(0.0) * 1e6) as u64)),
                 };
             }
             Task::Yaw {
@@ -437,7 +421,7 @@ impl Autopilot {
                     wrap_pi(angle)
                 };
                 self.auto.phase = AutoPhase::Turn {
-                    target: hold_here,
+                    target: self.hold,
                     started: now,
                 };
             }
@@ -474,7 +458,7 @@ impl Autopilot {
             }
             Task::FireRocket => {
                 self.auto.phase = AutoPhase::Settle {
-                    target: hold_here,
+                    target: self.hold,
                     started: now,
                     steady_since: None,
                 };
