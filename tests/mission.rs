@@ -107,13 +107,7 @@ fn drain_acks(g: &mut Gcs) -> Vec<MISSION_ACK_DATA> {
 /// Uploads `items` (MISSION_COUNT, then each MISSION_REQUEST_INT answered); returns the ACK.
 fn upload(g: &mut Gcs, items: &[MISSION_ITEM_INT_DATA]) -> MISSION_ACK_DATA {
     g.take();
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: items.len() as u16,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(items.len() as u16, MISSION);
     for _ in 0..(4 * items.len() + 4) {
         let inbox = g.take();
         if let Some(ack) = only!(inbox.clone(), MISSION_ACK).pop() {
@@ -225,13 +219,7 @@ fn an_upload_abandoned_after_item_3_leaves_the_old_mission() {
     // A new upload of 6 items that stops after item 3.
     let mut new = six_items();
     new[2].z = 30.0;
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: 6,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(6, MISSION);
     for item in &new[..4] {
         g.send(MavMessage::MISSION_ITEM_INT(item.clone()));
     }
@@ -266,13 +254,7 @@ fn an_upload_abandoned_after_item_3_leaves_the_old_mission() {
 /// Starts an upload of `count` items and sends `bad` as item 1 (after home).
 fn refused(g: &mut Gcs, bad: MISSION_ITEM_INT_DATA) -> MavMissionResult {
     g.take();
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: 3,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(3, MISSION);
     g.send(MavMessage::MISSION_ITEM_INT(home_item()));
     g.send(MavMessage::MISSION_ITEM_INT(bad));
     drain_acks(g).pop().expect("a MISSION_ACK").mavtype
@@ -325,13 +307,7 @@ fn bad_items_get_the_matching_result_and_the_old_mission_stays() {
     let jump = do_item(1, MavCmd::MAV_CMD_DO_JUMP, [9.0, 1.0, 0.0, 0.0]);
     assert_eq!(refused(&mut g, jump), MAV_MISSION_INVALID_PARAM1);
     // Out of sequence: refused, and the vehicle asks again for the item it expects.
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: 3,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(3, MISSION);
     g.send(MavMessage::MISSION_ITEM_INT(home_item()));
     g.take();
     g.send(MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
@@ -380,13 +356,7 @@ fn bad_items_get_the_matching_result_and_the_old_mission_stays() {
             },
         ));
         assert_eq!(only!(g.take(), MISSION_COUNT).pop().unwrap().count, 0);
-        g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-            count: 2,
-            target_system: 1,
-            target_component: 1,
-            mission_type: kind,
-            opaque_id: 0,
-        }));
+        g.mission_count(2, kind);
         assert_eq!(
             drain_acks(&mut g).pop().unwrap().mavtype,
             MAV_MISSION_UNSUPPORTED
@@ -649,13 +619,7 @@ fn the_legacy_float_protocol_uploads_and_downloads_too() {
         autocontinue: 1,
         mission_type: MISSION,
     };
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: items.len() as u16,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(items.len() as u16, MISSION);
     // A legacy client answers the first request with MISSION_ITEM; the vehicle then asks with
     // MISSION_REQUEST.
     let mut asked_legacy = 0;

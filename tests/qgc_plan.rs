@@ -87,13 +87,7 @@ fn the_qgc_plan_of_stock_items_fires_through_the_window() {
         window_width: 1.2,
         window_height: 1.0,
     }));
-    g.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
-        count: items.len() as u16,
-        target_system: 1,
-        target_component: 1,
-        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-        opaque_id: 0,
-    }));
+    g.mission_count(items.len() as u16, MavMissionType::MAV_MISSION_TYPE_MISSION);
     for i in &items {
         g.send(MavMessage::MISSION_ITEM_INT(i.clone()));
     }

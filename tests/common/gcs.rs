@@ -118,6 +118,17 @@ impl Gcs {
         std::mem::take(&mut self.inbox)
     }
 
+    /// MISSION_COUNT: starts an upload of `count` items of `mission_type`.
+    pub fn mission_count(&mut self, count: u16, mission_type: MavMissionType) {
+        self.send(MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+            count,
+            target_system: 1,
+            target_component: 1,
+            mission_type,
+            opaque_id: 0,
+        }));
+    }
+
     /// PARAM_SET by name; returns whether the vehicle echoed the new value.
     pub fn set_param(&mut self, name: &str, value: f32) -> bool {
         self.send(MavMessage::PARAM_SET(PARAM_SET_DATA {
