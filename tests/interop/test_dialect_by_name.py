@@ -17,6 +17,8 @@ import pytest
 import pymavlink.dialects.v20 as v20
 from pymavlink import mavutil
 
+from test_launcher import command  # COMMAND_LONG → (ACK result, STATUSTEXTs)
+
 REPO = Path(__file__).resolve().parents[2]
 TOOL = REPO / "tools" / "pymavlink-dialect"
 
@@ -55,18 +57,6 @@ def firedrone_dialect(tmp_path):
         sys.modules.pop("pymavlink.dialects.v20.firedrone", None)
 
 
-def command(c, mavlink, cmd, *params):
-    """COMMAND_LONG by name; returns the ACK result and the STATUSTEXTs before it."""
-    c.command_long(cmd, *params)
-    texts = []
-    while True:
-        m = c.recv(("COMMAND_ACK", "STATUSTEXT"), 5, what=f"COMMAND_ACK for {cmd}")
-        if m.get_type() == "STATUSTEXT":
-            texts.append(m.text)
-        elif m.command == cmd:
-            return m.result, texts
-
-
 def status(c, timeout=5.0, cond=None, what="LAUNCHER_STATUS"):
     return c.recv("LAUNCHER_STATUS", timeout, cond=cond, what=what)
 
@@ -89,7 +79,7 @@ def test_pymavlink_fires_by_name(sitl, firedrone_dialect):
     assert math.isnan(s0.miss_distance) and math.isnan(s0.impact_x), s0
 
     # On the ground the launcher refuses to arm.
-    result, texts = command(c, mavlink, mavlink.MAV_CMD_DO_ARM_LAUNCHER, 1)
+    result, texts = command(c, mavlink.MAV_CMD_DO_ARM_LAUNCHER, 1)
     assert result == mavlink.MAV_RESULT_DENIED, (result, texts)
 
     c.conn.set_mode("GUIDED")
@@ -102,13 +92,13 @@ def test_pymavlink_fires_by_name(sitl, firedrone_dialect):
     c.recv("LOCAL_POSITION_NED", 40, cond=lambda m: abs(m.vz) < 0.05 and abs(m.z + 5) < 0.1,
            what="settled at 5 m")
 
-    result, texts = command(c, mavlink, mavlink.MAV_CMD_DO_ARM_LAUNCHER, 1)
+    result, texts = command(c, mavlink.MAV_CMD_DO_ARM_LAUNCHER, 1)
     assert result == mavlink.MAV_RESULT_ACCEPTED, (result, texts)
     s1 = status(c, 3, cond=lambda m: m.armed == 1, what="LAUNCHER_STATUS armed == 1")
     assert s1.rounds_loaded == 1 and s1.last_launch_usec == 0, s1
 
     before = c.recv("SYSTEM_TIME", 3, what="SYSTEM_TIME").time_boot_ms
-    result, texts = command(c, mavlink, mavlink.MAV_CMD_DO_FIRE_ROCKET, 0)
+    result, texts = command(c, mavlink.MAV_CMD_DO_FIRE_ROCKET, 0)
     assert result == mavlink.MAV_RESULT_ACCEPTED, (result, texts)
     s2 = status(c, 3, cond=lambda m: m.rounds_loaded == 0, what="LAUNCHER_STATUS rounds 0")
     assert s2.armed == 0, f"launcher not safe after the last round: {s2}"
@@ -119,5 +109,5 @@ def test_pymavlink_fires_by_name(sitl, firedrone_dialect):
     assert s2.through_window == 0 and math.isnan(s2.miss_distance), s2
 
     # Empty magazine: the next fire is refused by name too.
-    result, texts = command(c, mavlink, mavlink.MAV_CMD_DO_FIRE_ROCKET, 0)
+    result, texts = command(c, mavlink.MAV_CMD_DO_FIRE_ROCKET, 0)
     assert result == mavlink.MAV_RESULT_DENIED, (result, texts)

@@ -102,12 +102,9 @@ class MavProxy:
         self._reader.join(timeout=5)
 
 
-def test_mavproxy_guided_takeoff_and_params(sitl, tmp_path):
-    # Observer: a second client on the UDP listen port, at the same time as MAVProxy.
-    obs = sitl.udpout(source_system=254)
-    obs.wait_heartbeat(timeout=10)
-    obs.set_message_interval(mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 10)
-
+def start_mavproxy(sitl, tmp_path: Path) -> tuple[MavProxy, Path]:
+    """MAVProxy as the operator's GCS (system 255) on the vehicle's TCP port, its state and
+    log under tmp_path."""
     mp_dir = tmp_path / "mavproxy"
     mp_dir.mkdir(exist_ok=True)
     argv = mavproxy_command() + [
@@ -116,7 +113,16 @@ def test_mavproxy_guided_takeoff_and_params(sitl, tmp_path):
         "--aircraft=firedrone",
         "--source-system=255",
     ]
-    mp = MavProxy(argv, cwd=mp_dir, log_path=tmp_path / "mavproxy.out.log")
+    return MavProxy(argv, cwd=mp_dir, log_path=tmp_path / "mavproxy.out.log"), mp_dir
+
+
+def test_mavproxy_guided_takeoff_and_params(sitl, tmp_path):
+    # Observer: a second client on the UDP listen port, at the same time as MAVProxy.
+    obs = sitl.udpout(source_system=254)
+    obs.wait_heartbeat(timeout=10)
+    obs.set_message_interval(mavlink.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 10)
+
+    mp, mp_dir = start_mavproxy(sitl, tmp_path)
     try:
         _fly(mp, obs, mp_dir)
     finally:

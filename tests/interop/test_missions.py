@@ -25,7 +25,7 @@ from pathlib import Path
 import pytest
 from pymavlink import mavutil
 
-from test_mavproxy import MavProxy, mavproxy_command
+from test_mavproxy import start_mavproxy
 
 mavlink = mavutil.mavlink
 
@@ -219,15 +219,7 @@ def test_mavproxy_wp_load_auto_triangle_jump_rtl(sitl, tmp_path, geo):
     wpl = tmp_path / "triangle.waypoints"
     fields = write_wpl(wpl, rows)
 
-    mp_dir = tmp_path / "mavproxy"
-    mp_dir.mkdir(exist_ok=True)
-    argv = mavproxy_command() + [
-        f"--master=tcp:127.0.0.1:{sitl.tcp_port}",
-        f"--state-basedir={mp_dir}",
-        "--aircraft=firedrone",
-        "--source-system=255",
-    ]
-    mp = MavProxy(argv, cwd=mp_dir, log_path=tmp_path / "mavproxy.out.log")
+    mp, _ = start_mavproxy(sitl, tmp_path)
     try:
         _mavproxy_mission(mp, obs, sitl, geo, wpl, rows, fields, (home_lat, home_lon, home_alt), home)
     finally:
