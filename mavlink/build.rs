@@ -1,32 +1,33 @@
-//! Generates the Rust bindings of `firedrone.xml` (common.xml plus the launcher) with
+//! Generates the Rust bindings of `firedrone.xml` (ardupilotmega.xml plus the launcher) with
 //! mavlink-bindgen.
 //!
-//! The repo holds only our own XML. common.xml and the files it includes come from the mavlink
-//! crate's package, found through `cargo metadata`; they are copied next to ours in OUT_DIR
-//! because the generator resolves `<include>` relative to the including file.
+//! The build reads only files in this crate: our own XML and, under `message_definitions/v1.0`,
+//! the upstream definitions it includes, pinned byte for byte to the mavlink crate's copies
+//! (`tests/dialect.rs` proves it). It never asks cargo about other packages, so a clean clone
+//! with an empty cargo cache builds. They are copied next to ours in OUT_DIR because the
+//! generator resolves `<include>` relative to the including file.
 
 use std::collections::BTreeSet;
 use std::env;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const DIALECT: &str = "firedrone.xml";
+const PINNED: &str = "message_definitions/v1.0";
 
 fn main() {
     println!("cargo:rerun-if-changed={DIALECT}");
+    println!("cargo:rerun-if-changed={PINNED}");
     println!("cargo:rerun-if-changed=build.rs");
     let out_dir = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    let shipped = shipped_definitions();
-    // Tests check our ids against every shipped dialect: tell them where those are.
-    println!(
-        "cargo:rustc-env=FIREDRONE_SHIPPED_DEFINITIONS={}",
-        shipped.display()
-    );
+    // The test that compares the pinned files with the mavlink crate's asks cargo for that
+    // crate's package; it needs the platform the build was for.
+    let target = env::var("TARGET").expect("cargo sets TARGET");
+    println!("cargo:rustc-env=FIREDRONE_BUILD_TARGET={target}");
 
     let defs = out_dir.join("definitions");
     fs::create_dir_all(&defs).unwrap_or_else(|e| panic!("{}: {e}", defs.display()));
-    let ours = defs.join("firedrone.xml");
+    let ours = defs.join(DIALECT);
     copy(Path::new(DIALECT), &ours);
     let mut pending = includes(&ours);
     let mut seen = BTreeSet::new();
@@ -35,7 +36,7 @@ fn main() {
             continue;
         }
         let dest = defs.join(&name);
-        copy(&shipped.join(&name), &dest);
+        copy(&Path::new(PINNED).join(&name), &dest);
         pending.extend(includes(&dest));
     }
 
@@ -66,39 +67,4 @@ fn includes(file: &Path) -> Vec<String> {
         .filter_map(|rest| rest.split_once("</include>"))
         .map(|(name, _)| name.trim().to_string())
         .collect()
-}
-
-/// `mavlink/message_definitions/v1.0` inside the mavlink crate's package.
-fn shipped_definitions() -> PathBuf {
-    let cargo = env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let target = env::var("TARGET").expect("cargo sets TARGET");
-    let manifest_dir = env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR");
-    let out = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--offline"])
-        .args(["--filter-platform", &target])
-        .current_dir(&manifest_dir)
-        .output()
-        .expect("cargo metadata runs");
-    assert!(
-        out.status.success(),
-        "cargo metadata: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let meta: serde_json::Value =
-        serde_json::from_slice(&out.stdout).expect("cargo metadata prints JSON");
-    let manifest = meta["packages"]
-        .as_array()
-        .and_then(|ps| ps.iter().find(|p| p["name"] == "mavlink"))
-        .and_then(|p| p["manifest_path"].as_str())
-        .expect("the mavlink package is a dependency");
-    let dir = Path::new(manifest)
-        .parent()
-        .expect("a manifest has a folder")
-        .join("mavlink/message_definitions/v1.0");
-    assert!(
-        dir.join("common.xml").is_file(),
-        "{} has no common.xml",
-        dir.display()
-    );
-    dir
 }

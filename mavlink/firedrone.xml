@@ -1,10 +1,11 @@
 <?xml version="1.0"?>
-<!-- The firedrone dialect: common.xml plus the rocket launcher. Command ids 50000-50001 and
-     message id 50100 are unused in every dialect the mavlink crate ships (tests/dialect.rs).
+<!-- The firedrone dialect: ardupilotmega.xml (which includes common.xml), as ArduCopter speaks,
+     plus the rocket launcher. Command ids 50000-50001 and message id 50100 are unused in every
+     dialect the mavlink crate ships (tests/dialect.rs).
      Clients without this dialect can still send the commands as plain COMMAND_LONG ids and
      read the launcher state from NAMED_VALUE_INT ROCKETS / LNCH_ARM. -->
 <mavlink>
-  <include>common.xml</include>
+  <include>ardupilotmega.xml</include>
   <version>3</version>
   <dialect>0</dialect>
   <enums>

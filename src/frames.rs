@@ -72,6 +72,27 @@ pub fn ned_heading_from_paper_yaw(yaw: f64) -> f64 {
     -yaw
 }
 
+/// Motor numbering. Inside, rotors are indexed in the paper's order (0-based: front-right,
+/// front-left, rear-left, rear-right; `dynamics::Airframe::x_frame_motors`). On the wire and in
+/// every ArduPilot parameter (SERVO_OUTPUT_RAW, MAV_CMD_DO_MOTOR_TEST, SIM_ENGINE_FAIL) motors
+/// are ArduCopter's QUAD/X outputs: 1 front-right, 2 rear-left, 3 front-left, 4 rear-right.
+/// The spin directions agree (1 and 2 counter-clockwise), so the map only swaps the middle two.
+const ARDUCOPTER_OUTPUT_OF_ROTOR: [u8; 4] = [1, 3, 2, 4];
+
+/// The ArduCopter output number (1–4) of rotor `rotor` (paper order, 0-based).
+pub fn arducopter_output_of_rotor(rotor: usize) -> u8 {
+    ARDUCOPTER_OUTPUT_OF_ROTOR[rotor]
+}
+
+/// The rotor (paper order, 0-based) on ArduCopter output `output` (1–4), if it is a motor.
+pub fn rotor_of_arducopter_output(output: u8) -> Option<usize> {
+    ARDUCOPTER_OUTPUT_OF_ROTOR.iter().position(|&o| o == output)
+}
+
+/// ArduCopter's motor-test sequence for QUAD/X (MOTOR_TEST_ORDER_SEQUENCE: clockwise from the
+/// front-right, the letters A–D of its frame diagram) as output numbers.
+pub const ARDUCOPTER_TEST_SEQUENCE: [u8; 4] = [1, 4, 2, 3];
+
 #[cfg(test)]
 mod tests {
     use super::*;

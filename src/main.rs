@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use std::net::SocketAddr;
 
+use firedrone_sitl::builtin;
 use firedrone_sitl::link::{self, Endpoint, RunOptions, Speedup};
 use firedrone_sitl::params::{ParamSet, VehicleConfig};
 use firedrone_sitl::sim::FlightLog;
@@ -51,8 +52,8 @@ struct RunArgs {
     /// Instance number: system id N+1, every default port + 10·N.
     #[arg(long, default_value_t = 0)]
     instance: u16,
-    /// Base parameter file.
-    #[arg(long = "base-params", default_value = "params/firedrone.toml")]
+    /// Base parameter file (default: the built-in params/firedrone.toml, the vehicle of Table 1).
+    #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
     base_params: PathBuf,
     /// Parameter overlays applied after the base (repeatable).
     #[arg(long = "params")]
@@ -64,9 +65,10 @@ struct RunArgs {
     #[arg(long)]
     wipe: bool,
     /// Score rockets against this scenario's building and window (its target, launch_point and
-    /// window; paper frame with its origin at home: x north, y west, z up).
-    #[arg(long, value_name = "FILE")]
-    scenario: Option<PathBuf>,
+    /// window; paper frame with its origin at home: x north, y west, z up). A shipped scenario
+    /// by name (`paper`) or a file.
+    #[arg(long, value_name = "NAME|FILE")]
+    scenario: Option<String>,
     /// Allow listening on addresses other than loopback (reachable from other hosts).
     #[arg(long = "allow-remote")]
     allow_remote: bool,
@@ -78,8 +80,9 @@ enum Command {
     Run(RunArgs),
     /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv.
     Scenario {
-        /// Scenario file (TOML), e.g. params/scenarios/paper.toml.
-        file: PathBuf,
+        /// A shipped scenario by name (`paper`) or a scenario file (TOML).
+        #[arg(value_name = "NAME|FILE")]
+        scenario: String,
         /// Output folder (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -92,6 +95,15 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Print the parameter table: MAVLink name, file key, value, unit, range and meaning.
+    Params {
+        /// Base parameter file (default: the built-in one).
+        #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
+        base_params: PathBuf,
+        /// Overlays applied after the base (repeatable).
+        #[arg(long = "params")]
+        params: Vec<PathBuf>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -101,8 +113,16 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     match cli.command {
-        Some(Command::Scenario { file, out, params }) => scenario(&file, &out, &params),
+        Some(Command::Scenario {
+            scenario: name,
+            out,
+            params,
+        }) => scenario(&name, &out, &params),
         Some(Command::CheckParams { files }) => check_params(&files),
+        Some(Command::Params {
+            base_params,
+            params,
+        }) => print_params(base_params, params),
         Some(Command::Run(args)) => run_vehicle(args),
         None => run_vehicle(cli.run),
     }
@@ -182,7 +202,8 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let mut files = vec![args.base_params.clone()];
     files.extend(args.params.iter().cloned());
     let mut vehicle = SimVehicle::new(files, Some(state_file), origin, heading.to_radians())?;
-    if let Some(file) = &args.scenario {
+    if let Some(name) = &args.scenario {
+        let file = &scenario_path(name)?;
         let facade = Scenario::load(file)?.facade().ok_or_else(|| {
             format!(
                 "{}: no building to score against (needs target, launch_point and window)",
@@ -217,9 +238,23 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-fn scenario(file: &Path, out: &Path, extra: &[PathBuf]) -> ExitCode {
+/// A scenario named on the command line: a file, or a shipped scenario by name.
+fn scenario_path(name: &str) -> Result<PathBuf, String> {
+    let path = builtin::scenario(name);
+    if path.exists() || builtin::is_builtin(&path) {
+        Ok(path)
+    } else {
+        Err(format!(
+            "{name}: no such file, and no shipped scenario of that name (shipped: {})",
+            builtin::scenario_names().join(", ")
+        ))
+    }
+}
+
+fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> ExitCode {
     let result = (|| -> Result<bool, Box<dyn std::error::Error>> {
-        let scenario = Scenario::load(file)?;
+        let file = scenario_path(name)?;
+        let scenario = Scenario::load(&file)?;
         let config = scenario.vehicle_config(extra)?;
         std::fs::create_dir_all(out)
             .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
@@ -249,6 +284,21 @@ fn scenario(file: &Path, out: &Path, extra: &[PathBuf]) -> ExitCode {
     match result {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_params(base: PathBuf, overlays: Vec<PathBuf>) -> ExitCode {
+    let mut files = vec![base];
+    files.extend(overlays);
+    match ParamSet::load(&files).and_then(|set| VehicleConfig::from_params(&set).map(|_| set)) {
+        Ok(set) => {
+            print!("{}", set.render_table());
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)

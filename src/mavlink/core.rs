@@ -20,7 +20,7 @@ use super::telemetry;
 use crate::control::YawTarget;
 use crate::params::PARAMS;
 use crate::sim::{SimTime, SimVehicle};
-use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity};
+use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity, TestThrottle};
 
 /// A peer: one UDP address or TCP connection, named by the I/O layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -113,6 +113,9 @@ pub struct MavlinkVehicle {
     rc_override: super::sticks::RcOverride,
     /// Mission sequence number and state in the last MISSION_CURRENT: a change is sent at once.
     mission_announced: Option<(usize, MissionState)>,
+    /// While a command executes, what it sends waits here (link, or None for every link), so
+    /// that its COMMAND_ACK goes out first, as ArduPilot and the command protocol have it.
+    deferred: Option<Vec<(Option<LinkId>, u8, MavMessage)>>,
 }
 
 impl MavlinkVehicle {
@@ -130,6 +133,7 @@ impl MavlinkVehicle {
             statustext_id: 0,
             rc_override: Default::default(),
             mission_announced: None,
+            deferred: None,
         }
     }
 
@@ -161,13 +165,41 @@ impl MavlinkVehicle {
         toml::to_string(self.missions.stored()).ok()
     }
 
+    /// A microservice's replies: its messages (the MISSION_ACK among them) first, then the
+    /// STATUSTEXTs that explain them, as ArduPilot orders them.
     fn deliver(&mut self, link: LinkId, sysid: u8, replies: Vec<Reply>) {
-        for r in replies {
+        let (messages, texts): (Vec<Reply>, Vec<Reply>) = replies
+            .into_iter()
+            .partition(|r| matches!(r, Reply::Message(_)));
+        for r in messages.into_iter().chain(texts) {
             match r {
                 Reply::Message(m) => self.send(link, sysid, &m),
                 Reply::Text(severity, text) => self.status_text(sysid, severity, &text),
             }
         }
+    }
+
+    /// Runs `execute` (a command) and sends its COMMAND_ACK before anything `execute` sent: the
+    /// requested message, a STATUSTEXT giving the reason for a refusal.
+    fn acknowledged(
+        &mut self,
+        link: LinkId,
+        sender: (u8, u8),
+        command: u16,
+        sysid: u8,
+        execute: impl FnOnce(&mut Self) -> MavResult,
+    ) -> MavResult {
+        self.deferred = Some(Vec::new());
+        let result = execute(self);
+        let later = self.deferred.take().unwrap_or_default();
+        self.ack(link, sender, command, result, sysid);
+        for (to, sysid, msg) in later {
+            match to {
+                Some(link) => self.send(link, sysid, &msg),
+                None => self.broadcast(sysid, &msg),
+            }
+        }
+        result
     }
 
     /// MISSION_ITEM(_INT): with current = 2 a guided go-to (ArduPilot's convention), otherwise
@@ -182,14 +214,15 @@ impl MavlinkVehicle {
         let sysid = v.autopilot().sysid();
         if item.current == 2 {
             let (f, lat, lon, alt) = item.guided;
-            let code = match self.guided_mission_item(f, lat, lon, alt, v) {
-                Ok(()) => MavMissionResult::MAV_MISSION_ACCEPTED,
-                Err(r) => {
-                    self.status_text(sysid, Severity::Warning, &r.0);
-                    MavMissionResult::MAV_MISSION_ERROR
-                }
+            let refusal = self.guided_mission_item(f, lat, lon, alt, v).err();
+            let code = match refusal {
+                None => MavMissionResult::MAV_MISSION_ACCEPTED,
+                Some(_) => MavMissionResult::MAV_MISSION_ERROR,
             };
             self.mission_ack(link, frame, code, item.mission_type, sysid);
+            if let Some(r) = refusal {
+                self.status_text(sysid, Severity::Warning, &r.0);
+            }
         } else if item.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
             let sender = (frame.system_id, frame.component_id);
             self.upload_item(link, sender, item.seq, item.wire, item.legacy, v);
@@ -275,10 +308,18 @@ impl MavlinkVehicle {
     }
 
     fn send(&mut self, link: LinkId, sysid: u8, msg: &MavMessage) {
+        if let Some(later) = &mut self.deferred {
+            later.push((Some(link), sysid, msg.clone()));
+            return;
+        }
         self.push(link, |seq| encode(sysid, AUTOPILOT_COMPONENT, seq, msg));
     }
 
     fn broadcast(&mut self, sysid: u8, msg: &MavMessage) {
+        if let Some(later) = &mut self.deferred {
+            later.push((None, sysid, msg.clone()));
+            return;
+        }
         let links: Vec<LinkId> = self.links.keys().copied().collect();
         for link in links {
             self.send(link, sysid, msg);
@@ -423,14 +464,10 @@ impl MavlinkVehicle {
                 self.command(link, sender, cmd, v);
             }
             MavMessage::SET_MODE(m) if m.target_system == sysid => {
-                let result = self.set_mode_numbers(m.base_mode.bits() as u32, m.custom_mode, v);
-                self.ack(
-                    link,
-                    sender,
-                    MavCmd::MAV_CMD_DO_SET_MODE as u16,
-                    result,
-                    sysid,
-                );
+                let command = MavCmd::MAV_CMD_DO_SET_MODE as u16;
+                self.acknowledged(link, sender, command, sysid, |core| {
+                    core.set_mode_numbers(m.base_mode.bits() as u32, m.custom_mode, v)
+                });
             }
             MavMessage::PARAM_REQUEST_LIST(p) if for_us(p.target_system, p.target_component) => {
                 for i in 0..PARAMS.len() {
@@ -603,13 +640,13 @@ impl MavlinkVehicle {
             MavMessage::MISSION_CLEAR_ALL(m) if for_us(m.target_system, m.target_component) => {
                 let flying = v.autopilot().mode() == FlightMode::Auto && v.autopilot().is_armed();
                 if flying && m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+                    let code = MavMissionResult::MAV_MISSION_DENIED;
+                    self.mission_ack(link, frame, code, m.mission_type, sysid);
                     self.status_text(
                         sysid,
                         Severity::Warning,
                         "Mission: cannot clear while flying it",
                     );
-                    let code = MavMissionResult::MAV_MISSION_DENIED;
-                    self.mission_ack(link, frame, code, m.mission_type, sysid);
                 } else {
                     let (replies, cleared) = self.missions.clear(sender, m.mission_type);
                     if cleared {
@@ -744,13 +781,15 @@ impl MavlinkVehicle {
             self.ack(link, sender, cmd.id, result, sysid);
             return;
         }
-        let result = match self.execute(link, &cmd, v) {
-            Ok(r) => r,
-            Err(refusal) => {
-                self.status_text(sysid, Severity::Warning, &refusal.0);
-                MavResult::MAV_RESULT_DENIED
+        let result = self.acknowledged(link, sender, cmd.id, sysid, |core| {
+            match core.execute(link, &cmd, v) {
+                Ok(r) => r,
+                Err(refusal) => {
+                    core.status_text(sysid, Severity::Warning, &refusal.0);
+                    MavResult::MAV_RESULT_DENIED
+                }
             }
-        };
+        });
         if self.recent.len() >= RECENT_COMMANDS {
             self.recent.pop_front();
         }
@@ -760,7 +799,6 @@ impl MavlinkVehicle {
             result,
             at: now,
         });
-        self.ack(link, sender, cmd.id, result, sysid);
     }
 
     fn execute(
@@ -979,6 +1017,22 @@ impl MavlinkVehicle {
                 v.set_servo(channel as u16, pwm as u16)?;
                 Ok(ACCEPTED)
             }
+            209 => {
+                // DO_MOTOR_TEST: p1 motor (ArduCopter test sequence, 1-based), p2 throttle type
+                // (0 percent, 1 PWM), p3 throttle, p4 seconds, p5 motor count
+                let throttle = match p[1] as i32 {
+                    0 => TestThrottle::Percent(finite(p[2], "Throttle")?),
+                    1 => TestThrottle::Pwm(finite(p[2], "Throttle")?),
+                    t => {
+                        return Err(Refusal(format!(
+                            "Motor Test: throttle type {t} not supported (0 percent, 1 PWM)"
+                        )));
+                    }
+                };
+                let seconds = finite(p[3], "Timeout")?;
+                v.motor_test(p[0] as f64, throttle, seconds, c.x)?;
+                Ok(ACCEPTED)
+            }
             MAV_CMD_DO_ARM_LAUNCHER => {
                 let on = if p[0] == 1.0 {
                     true
@@ -1062,11 +1116,8 @@ impl MavlinkVehicle {
         // A float32 round trip must not count as a change: keep the stored value if it matches.
         let current = v.params().value(index);
         let unchanged = (current * def.mav_scale) as f32 == p.param_value;
-        let result = if unchanged {
-            Ok(())
-        } else {
-            v.set_param(index, value)
-        };
+        // Set even when unchanged: setting LNCH_ROUNDS to what it was still reloads.
+        let result = v.set_param(index, if unchanged { current } else { value });
         if let Err(reason) = result {
             self.status_text(
                 sysid,

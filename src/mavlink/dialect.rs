@@ -1,4 +1,4 @@
-//! The firedrone dialect (`mavlink/firedrone.xml`: common.xml plus the rocket launcher's
+//! The firedrone dialect (`mavlink/firedrone.xml`: ardupilotmega.xml plus the rocket launcher's
 //! commands and LAUNCHER_STATUS), generated in the `firedrone-dialect` crate. Every MAVLink
 //! message and enum this crate uses comes from here.
 

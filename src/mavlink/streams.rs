@@ -24,6 +24,17 @@ pub const AUTOPILOT_VERSION: u32 = 148;
 pub const HOME_POSITION: u32 = 242;
 pub const EXTENDED_SYS_STATE: u32 = 245;
 pub const PROTOCOL_VERSION: u32 = 300;
+// ardupilotmega.xml's and common's messages that ArduCopter streams beside the basics.
+pub const NAV_CONTROLLER_OUTPUT: u32 = 62;
+pub const POWER_STATUS: u32 = 125;
+pub const AHRS: u32 = 163;
+/// The true state (ArduPilot SITL sends it; the other messages carry the estimate).
+pub const SIMSTATE: u32 = 164;
+pub const WIND: u32 = 168;
+pub const AHRS2: u32 = 178;
+/// DroneKit's `is_armable` and `ekf_ok`, MAVProxy's EKF indicator.
+pub const EKF_STATUS_REPORT: u32 = 193;
+pub const VIBRATION: u32 = 241;
 
 /// Streamed by default (µs between messages): scripts need not ask.
 pub const DEFAULT_INTERVALS: &[(u32, u64)] = &[
@@ -44,24 +55,48 @@ pub const DEFAULT_INTERVALS: &[(u32, u64)] = &[
     (NAMED_VALUE_INT, 1_000_000),
     (MISSION_CURRENT, 1_000_000),
     (LAUNCHER_STATUS, 1_000_000),
+    (EKF_STATUS_REPORT, 500_000),
+    (AHRS, 1_000_000),
+    (AHRS2, 1_000_000),
+    (SIMSTATE, 250_000),
+    (VIBRATION, 1_000_000),
+    (POWER_STATUS, 1_000_000),
+    (NAV_CONTROLLER_OUTPUT, 500_000),
+    (WIND, 1_000_000),
 ];
 
-/// Messages in each of ArduPilot's stream groups (MAV_DATA_STREAM_*) that this vehicle sends.
+/// Messages in each of ArduPilot's stream groups (MAV_DATA_STREAM_*) that this vehicle sends,
+/// grouped as ArduCopter groups them (GCS_Mavlink.cpp's stream entries).
 pub fn stream_group(id: u8) -> &'static [u32] {
     match id {
+        // EXTENDED_STATUS
         2 => &[
             SYS_STATUS,
+            POWER_STATUS,
             MISSION_CURRENT,
             GPS_RAW_INT,
+            NAV_CONTROLLER_OUTPUT,
             BATTERY_STATUS,
             EXTENDED_SYS_STATE,
             POSITION_TARGET_LOCAL_NED,
         ],
+        // RC_CHANNELS (ArduCopter puts SERVO_OUTPUT_RAW here)
         3 => &[SERVO_OUTPUT_RAW],
+        // POSITION
         6 => &[GLOBAL_POSITION_INT, LOCAL_POSITION_NED],
-        10 => &[ATTITUDE, ATTITUDE_QUATERNION],
+        // EXTRA1
+        10 => &[ATTITUDE, ATTITUDE_QUATERNION, SIMSTATE, AHRS2],
+        // EXTRA2
         11 => &[VFR_HUD],
-        12 => &[SYSTEM_TIME, HOME_POSITION],
+        // EXTRA3
+        12 => &[
+            AHRS,
+            SYSTEM_TIME,
+            WIND,
+            HOME_POSITION,
+            EKF_STATUS_REPORT,
+            VIBRATION,
+        ],
         _ => &[],
     }
 }

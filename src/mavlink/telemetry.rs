@@ -6,6 +6,7 @@ use super::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
 use super::streams as id;
 use crate::control::{Setpoint, heading_of};
 use crate::dynamics::Outcome;
+use crate::frames::rotor_of_arducopter_output;
 use crate::sim::SimVehicle;
 use crate::vehicle::{FlightMode, GuidedTarget, MissionState};
 
@@ -303,19 +304,20 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
         id::SERVO_OUTPUT_RAW => {
             let w = v.world().plant().state().rotor_speed;
             let wmax = v.config().airframe.omega_max;
-            let pwm = |i: usize| {
-                if v.world().is_armed() {
-                    (1000.0 + 1000.0 * (w[i] / wmax).clamp(0.0, 1.0)).round() as u16
-                } else {
-                    1000
+            let spinning = v.world().is_armed() || v.world().motor_test_running();
+            // Outputs in ArduCopter's QUAD/X order, as QGroundControl and log readers expect.
+            let pwm = |output: u8| match rotor_of_arducopter_output(output) {
+                Some(r) if spinning => {
+                    (1000.0 + 1000.0 * (w[r] / wmax).clamp(0.0, 1.0)).round() as u16
                 }
+                _ => 1000,
             };
             MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
                 time_usec: v.time().as_micros() as u32,
-                servo1_raw: pwm(0),
-                servo2_raw: pwm(1),
-                servo3_raw: pwm(2),
-                servo4_raw: pwm(3),
+                servo1_raw: pwm(1),
+                servo2_raw: pwm(2),
+                servo3_raw: pwm(3),
+                servo4_raw: pwm(4),
                 ..Default::default()
             })
         }
@@ -447,6 +449,143 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
         }
         id::AUTOPILOT_VERSION => autopilot_version(v),
         id::PROTOCOL_VERSION => protocol_version(),
+        id::EKF_STATUS_REPORT => ekf_status_report(),
+        id::AHRS => MavMessage::AHRS(AHRS_DATA {
+            // Gyro drift estimates, accelerometer weight, renormalisation: a healthy DCM.
+            omegaIx: 0.0,
+            omegaIy: 0.0,
+            omegaIz: 0.0,
+            accel_weight: 0.0,
+            renorm_val: 0.0,
+            error_rp: 0.002,
+            error_yaw: 0.002,
+        }),
+        id::AHRS2 => MavMessage::AHRS2(AHRS2_DATA {
+            roll: roll as f32,
+            pitch: pitch as f32,
+            yaw: yaw as f32,
+            altitude: geo.alt_m as f32,
+            lat: e7(geo.lat_deg),
+            lng: e7(geo.lon_deg),
+        }),
+        id::SIMSTATE => simstate(v),
+        id::VIBRATION => MavMessage::VIBRATION(VIBRATION_DATA {
+            // Rigid airframe, balanced rotors: no vibration is simulated.
+            time_usec: v.time().as_micros(),
+            vibration_x: 0.0,
+            vibration_y: 0.0,
+            vibration_z: 0.0,
+            clipping_0: 0,
+            clipping_1: 0,
+            clipping_2: 0,
+        }),
+        id::POWER_STATUS => MavMessage::POWER_STATUS(POWER_STATUS_DATA {
+            Vcc: 5000,
+            Vservo: 0,
+            flags: MavPowerStatus::MAV_POWER_STATUS_BRICK_VALID,
+        }),
+        id::NAV_CONTROLLER_OUTPUT => nav_controller_output(v),
+        id::WIND => {
+            // The direction the wind comes from, degrees (ArduPilot's convention).
+            let w = v.config().environment.wind_ned;
+            let speed = w.xy().norm();
+            let from = if speed > 0.0 {
+                (-w.y).atan2(-w.x).to_degrees().rem_euclid(360.0)
+            } else {
+                0.0
+            };
+            MavMessage::WIND(WIND_DATA {
+                direction: from as f32,
+                speed: speed as f32,
+                speed_z: -w.z as f32,
+            })
+        }
         _ => return None,
+    })
+}
+
+/// The flags and test ratios of a healthy EKF3 with a GPS fix (the estimate is the truth
+/// until the vehicle has sensors and an estimator of its own): 0x33F, ratios well below 0.5.
+fn ekf_status_report() -> MavMessage {
+    let flags = EkfStatusFlags::EKF_ATTITUDE
+        | EkfStatusFlags::EKF_VELOCITY_HORIZ
+        | EkfStatusFlags::EKF_VELOCITY_VERT
+        | EkfStatusFlags::EKF_POS_HORIZ_REL
+        | EkfStatusFlags::EKF_POS_HORIZ_ABS
+        | EkfStatusFlags::EKF_POS_VERT_ABS
+        | EkfStatusFlags::EKF_PRED_POS_HORIZ_REL
+        | EkfStatusFlags::EKF_PRED_POS_HORIZ_ABS;
+    MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA {
+        flags,
+        velocity_variance: 0.02,
+        pos_horiz_variance: 0.01,
+        pos_vert_variance: 0.02,
+        compass_variance: 0.01,
+        terrain_alt_variance: 0.0,
+        airspeed_variance: 0.0,
+    })
+}
+
+/// The true state, as ArduPilot SITL's SIMSTATE carries it: attitude, body accelerations (what
+/// an accelerometer reads: thrust and drag over mass, gravity excluded) and rates.
+fn simstate(v: &SimVehicle) -> MavMessage {
+    let s = v.world().plant().state();
+    let af = v.world().plant().airframe();
+    let (roll, pitch, yaw) = s.attitude.euler_angles();
+    let geo = v.autopilot().frame().to_geo(&s.position);
+    let thrust: f64 = s
+        .rotor_speed
+        .iter()
+        .map(|w| af.thrust_coefficient * w * w)
+        .sum();
+    let on_ground = v.is_landed() && !v.world().is_armed();
+    // Resting on the ground the floor carries the weight: the accelerometer reads −g.
+    let zacc = if on_ground {
+        -v.config().environment.gravity
+    } else {
+        -thrust / af.mass
+    };
+    MavMessage::SIMSTATE(SIMSTATE_DATA {
+        roll: roll as f32,
+        pitch: pitch as f32,
+        yaw: yaw as f32,
+        xacc: 0.0,
+        yacc: 0.0,
+        zacc: zacc as f32,
+        xgyro: s.rate.x as f32,
+        ygyro: s.rate.y as f32,
+        zgyro: s.rate.z as f32,
+        lat: e7(geo.lat_deg),
+        lng: e7(geo.lon_deg),
+    })
+}
+
+/// Desired attitude and the distance and bearing to the position target.
+fn nav_controller_output(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let (nav_roll, nav_pitch, _) = v
+        .world()
+        .control_output()
+        .map_or((0.0, 0.0, 0.0), |o| o.attitude_target.euler_angles());
+    let (to_target, alt_error) = match v.world().setpoint() {
+        Setpoint::Position { position, .. } => {
+            let d = position - e.position;
+            (Some(d.xy()), -d.z)
+        }
+        _ => (None, 0.0),
+    };
+    let bearing = |x: f64, y: f64| (y.atan2(x).to_degrees().round() as i16 + 360) % 360;
+    let heading = heading_of(&e.attitude);
+    let target_bearing =
+        to_target.map_or(bearing(heading.cos(), heading.sin()), |d| bearing(d.x, d.y));
+    MavMessage::NAV_CONTROLLER_OUTPUT(NAV_CONTROLLER_OUTPUT_DATA {
+        nav_roll: nav_roll.to_degrees() as f32,
+        nav_pitch: nav_pitch.to_degrees() as f32,
+        nav_bearing: target_bearing,
+        target_bearing,
+        wp_dist: to_target.map_or(0, |d| d.norm().round().min(65_535.0) as u16),
+        alt_error: alt_error as f32,
+        aspd_error: 0.0,
+        xtrack_error: 0.0,
     })
 }

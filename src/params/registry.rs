@@ -1054,16 +1054,18 @@ impl ParamDef {
         if !value.is_finite() {
             return Err("must be a finite number".into());
         }
-        let open = if self.min_exclusive { "(" } else { "[" };
         let unit = if self.unit.is_empty() {
             String::new()
         } else {
             format!(" {}", self.unit)
         };
-        Err(format!(
-            "must be in {open}{}, {}]{unit} ({})",
-            self.min, self.max, self.doc
-        ))
+        Err(format!("must be in {}{unit} ({})", self.range(), self.doc))
+    }
+
+    /// The valid range as an interval, in file units: `(0, 1000]`, `[0, 1]`.
+    pub fn range(&self) -> String {
+        let open = if self.min_exclusive { "(" } else { "[" };
+        format!("{open}{}, {}]", self.min, self.max)
     }
 }
 

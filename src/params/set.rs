@@ -21,7 +21,7 @@ impl ParamSet {
         let mut paths = Vec::new();
         for (n, file) in files.iter().enumerate() {
             let path = file.as_ref().to_path_buf();
-            let text = std::fs::read_to_string(&path).map_err(|source| ParamError::Io {
+            let text = crate::builtin::read(&path).map_err(|source| ParamError::Io {
                 file: path.clone(),
                 source,
             })?;
@@ -185,6 +185,35 @@ fn parse_flat(path: &Path, text: &str) -> Result<Vec<(String, toml::Value)>, Par
         }
     }
     Ok(out)
+}
+
+impl ParamSet {
+    /// The parameter table a person reads (`firedrone-sitl params`): MAVLink name, file key,
+    /// value and unit as in the files, valid range, meaning, and the file that set it.
+    pub fn render_table(&self) -> String {
+        let mut out = format!(
+            "{:<16} {:<40} {:>12} {:<10} {:<22} {}\n",
+            "NAME", "KEY", "VALUE", "UNIT", "RANGE", "MEANING"
+        );
+        for (i, (def, value)) in self.iter().enumerate() {
+            let scale = if def.mav_scale == 1.0 {
+                String::new()
+            } else {
+                format!(" (×{} on MAVLink)", def.mav_scale)
+            };
+            out.push_str(&format!(
+                "{:<16} {:<40} {:>12} {:<10} {:<22} {}{scale} [{}]\n",
+                def.mav_name,
+                def.key,
+                format_number(value),
+                def.unit,
+                def.range(),
+                def.doc,
+                self.files[self.origin[i]].display()
+            ));
+        }
+        out
+    }
 }
 
 /// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).

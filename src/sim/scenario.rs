@@ -171,7 +171,7 @@ impl Scenario {
     }
 
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        let text = crate::builtin::read(path).map_err(|source| ScenarioError::Io {
             file: path.into(),
             source,
         })?;
@@ -180,8 +180,11 @@ impl Scenario {
             message,
         };
         let mut s: Scenario = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        s.params = s.params.iter().map(|p| dir.join(p)).collect();
+        s.params = s
+            .params
+            .iter()
+            .map(|p| crate::builtin::resolve(path, p))
+            .collect();
         s.check().map_err(invalid)?;
         Ok(s)
     }

@@ -11,12 +11,17 @@ use super::world::World;
 use crate::control::Estimate;
 use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
-use crate::vehicle::{Action, Autopilot, BatteryReading, GeoPoint, Refusal, Severity};
+use crate::vehicle::{
+    Action, Autopilot, BatteryReading, GeoPoint, MotorTest, Refusal, Severity, TestThrottle,
+};
 
 /// Air density for the battery's induced-power estimate, kg/m³.
 const AIR_DENSITY: f64 = 1.225;
 /// Rotor disc radius for the same estimate (15-inch propellers), m.
 const ROTOR_RADIUS: f64 = 0.19;
+
+/// The parameter that loads the launcher's magazine (LNCH_ROUNDS).
+const ROUNDS_KEY: &str = "launcher.rounds";
 
 /// Battery state (a simple coulomb counter).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +50,7 @@ pub struct SimVehicle {
     /// The building the launcher aims at, if one is defined (scenarios define it).
     facade: Option<Facade>,
     last_impact: Option<Impact>,
+    motor_test: Option<MotorTest>,
 }
 
 impl SimVehicle {
@@ -87,6 +93,7 @@ impl SimVehicle {
             params_dirty: false,
             facade: None,
             last_impact: None,
+            motor_test: None,
         })
     }
 
@@ -131,6 +138,19 @@ impl SimVehicle {
     /// Sets parameter `index` (registry order) to `value` (file units). On success the
     /// configuration takes effect at once and the change is queued for persistence.
     pub fn set_param(&mut self, index: usize, value: f64) -> Result<(), String> {
+        // LNCH_ROUNDS loads the magazine, which only a ground crew can do.
+        let reload = PARAMS.get(index).is_some_and(|d| d.key == ROUNDS_KEY);
+        let unchanged =
+            index < PARAMS.len() && value.to_bits() == self.params.value(index).to_bits();
+        if reload && (self.autopilot.is_armed() || !self.world.is_landed()) {
+            if unchanged {
+                return Ok(());
+            }
+            return Err("cannot reload the launcher in flight: land and disarm first".into());
+        }
+        if unchanged && !reload {
+            return Ok(());
+        }
         let origin = self
             .state_file
             .clone()
@@ -143,6 +163,10 @@ impl SimVehicle {
         })?;
         self.params = next;
         self.config = config;
+        if reload {
+            self.autopilot.reload_launcher(config.launcher.rounds);
+            self.world.reload();
+        }
         // Rockets already fired stay fired: re-derive the airframe without them.
         let mut applied = config;
         applied.airframe = self.airframe_after_launches(&config)?;
@@ -161,7 +185,7 @@ impl SimVehicle {
         let mut airframe = config.airframe;
         let mut shift = Vector3::zeros();
         let at_rest = BodyState::at_rest(Vector3::zeros(), 0.0);
-        for _ in 0..self.autopilot.launcher().fired() {
+        for _ in 0..self.autopilot.launcher().spent() {
             let rocket = Rocket {
                 position_frd: config.rocket.rocket.position_frd - shift,
                 ..config.rocket.rocket
@@ -240,6 +264,24 @@ impl SimVehicle {
         Ok(())
     }
 
+    /// MAV_CMD_DO_MOTOR_TEST: spins the motor at test-sequence position `seq` (ArduCopter's
+    /// numbering) on the ground, disarmed, for `seconds`; `count` motors one after another.
+    pub fn motor_test(
+        &mut self,
+        seq: f64,
+        throttle: TestThrottle,
+        seconds: f64,
+        count: f64,
+    ) -> Result<(), Refusal> {
+        let state = (self.autopilot.is_armed(), self.world.is_landed());
+        let test = MotorTest::start(seq, throttle, seconds, count, self.world.time(), state)?;
+        if self.motor_test.is_none() {
+            self.autopilot.notify(Severity::Info, "starting motor test");
+        }
+        self.motor_test = Some(test);
+        Ok(())
+    }
+
     /// Where the mission persists: next to the parameters (None: nowhere).
     pub fn mission_file(&self) -> Option<PathBuf> {
         Some(self.state_file.as_ref()?.with_file_name("mission.toml"))
@@ -293,6 +335,16 @@ impl SimVehicle {
             (true, false) => self.world.arm(),
             (false, true) => self.world.disarm(),
             _ => {}
+        }
+        if let Some(test) = self.motor_test {
+            let output = (!self.autopilot.is_armed())
+                .then(|| test.output(self.world.time()))
+                .flatten();
+            self.world.set_motor_test(output);
+            if output.is_none() {
+                self.motor_test = None;
+                self.autopilot.notify(Severity::Info, "finished motor test");
+            }
         }
         self.world.step();
         self.drain_battery();

@@ -27,6 +27,8 @@ pub struct World {
     /// How far launches have moved the centre of gravity, body FRD (every round sits where
     /// the first did, so later rounds are that much further from it).
     cg_shift: nalgebra::Vector3<f64>,
+    /// Rotor speeds a motor test commands while disarmed, rad/s.
+    motor_test: Option<Vector4<f64>>,
 }
 
 impl World {
@@ -47,6 +49,7 @@ impl World {
             output: None,
             pulse: None,
             cg_shift: nalgebra::Vector3::zeros(),
+            motor_test: None,
             config,
         }
     }
@@ -84,7 +87,23 @@ impl World {
         if !self.armed {
             self.controller.reset();
             self.armed = true;
+            self.motor_test = None;
         }
+    }
+
+    /// Spins `rotor` (paper order) at `fraction` of the largest rotor speed while disarmed (a
+    /// motor test), or stops it (None). Arming ends it.
+    pub fn set_motor_test(&mut self, test: Option<(usize, f64)>) {
+        self.motor_test = test.filter(|(r, _)| *r < 4).map(|(rotor, fraction)| {
+            let mut w = Vector4::zeros();
+            w[rotor] = fraction.clamp(0.0, 1.0) * self.config.airframe.omega_max;
+            w
+        });
+    }
+
+    /// Whether a motor test is spinning a rotor.
+    pub fn motor_test_running(&self) -> bool {
+        self.motor_test.is_some()
     }
 
     pub fn disarm(&mut self) {
@@ -136,7 +155,7 @@ impl World {
             self.output = Some(out);
             out.rotor_speed
         } else {
-            Vector4::zeros()
+            self.motor_test.unwrap_or_else(Vector4::zeros)
         };
         // The step is split where the launch pulse ends, so that its effect does not depend
         // on the step length (the pulse is a discontinuity).
@@ -176,6 +195,11 @@ impl World {
             .then(|| (pulse.wrench(), self.time.after_micros(pulse.duration_us)));
         self.cg_shift += sep.cg_shift_frd;
         Ok(sep)
+    }
+
+    /// The magazine was loaded again: new rounds sit where the first one did.
+    pub fn reload(&mut self) {
+        self.cg_shift = nalgebra::Vector3::zeros();
     }
 
     /// Fires the configured rocket (`VehicleConfig::rocket`): the launch, and the rocket as it

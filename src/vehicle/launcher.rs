@@ -12,7 +12,10 @@ pub struct Launcher {
     config: LauncherConfig,
     loaded: u32,
     armed: bool,
+    /// Launches since the vehicle started.
     fired: u32,
+    /// Rounds fired since the magazine was last loaded: they no longer weigh on the airframe.
+    spent: u32,
     last_fire: Option<SimTime>,
 }
 
@@ -23,8 +26,21 @@ impl Launcher {
             loaded: config.rounds,
             armed: false,
             fired: 0,
+            spent: 0,
             last_fire: None,
         }
+    }
+
+    /// Loads the magazine with `rounds` fresh rounds (on the ground, disarmed: the caller checks).
+    pub fn reload(&mut self, rounds: u32) {
+        self.loaded = rounds;
+        self.spent = 0;
+        self.armed = false;
+    }
+
+    /// Rounds fired since the last load (the airframe is that much lighter).
+    pub fn spent(&self) -> u32 {
+        self.spent
     }
 
     /// New interlock limits (parameters set live); the magazine is not refilled.
@@ -111,6 +127,7 @@ impl Launcher {
         }
         self.loaded -= 1;
         self.fired += 1;
+        self.spent += 1;
         self.last_fire = Some(now);
         if self.loaded == 0 {
             self.armed = false;

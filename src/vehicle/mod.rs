@@ -7,6 +7,7 @@ mod land_detector;
 mod launcher;
 pub mod mission;
 mod mode;
+mod motor_test;
 
 pub use autopilot::{
     Action, Autopilot, BatteryReading, Event, GuidedTarget, Refusal, Severity, Sticks,
@@ -16,3 +17,4 @@ pub use land_detector::LandDetector;
 pub use launcher::Launcher;
 pub use mission::{MissionState, Plan, Task};
 pub use mode::FlightMode;
+pub use motor_test::{MotorTest, TestThrottle};

@@ -189,6 +189,16 @@ impl Autopilot {
         &self.launcher
     }
 
+    /// LNCH_ROUNDS set on the ground: the magazine now holds `rounds`.
+    pub fn reload_launcher(&mut self, rounds: u32) {
+        self.launcher.reload(rounds);
+        let noun = if rounds == 1 { "round" } else { "rounds" };
+        self.say(
+            Severity::Notice,
+            format!("Launcher: {rounds} {noun} loaded"),
+        );
+    }
+
     /// MAV_CMD_DO_ARM_LAUNCHER: arm (`on`) or make safe.
     pub fn arm_launcher(&mut self, on: bool, landed: bool) -> Result<(), Refusal> {
         self.launcher.arm(on, self.armed, landed)?;

@@ -1,0 +1,117 @@
+//! Files the binary carries: everything under `params/` is compiled in, so an installed
+//! binary runs in any folder. `params/` stays the source: these are its bytes, unchanged.
+//!
+//! A built-in file is named by a path starting with `builtin:` (`builtin:params/firedrone.toml`);
+//! such paths are joined and read like files, `..` included, so a built-in scenario's
+//! `params = ["../firedrone.toml"]` finds the built-in base.
+
+use std::borrow::Cow;
+use std::path::{Path, PathBuf};
+
+/// The prefix that names a built-in file.
+pub const PREFIX: &str = "builtin:";
+
+/// The default parameter set (the vehicle of Table 1).
+pub const DEFAULT_PARAMS: &str = "builtin:params/firedrone.toml";
+
+/// Every built-in file, by its path in the repository.
+const FILES: &[(&str, &str)] = &[
+    (
+        "params/firedrone.toml",
+        include_str!("../params/firedrone.toml"),
+    ),
+    (
+        "params/firedrone-typical-cq.toml",
+        include_str!("../params/firedrone-typical-cq.toml"),
+    ),
+    (
+        "params/scenarios/paper.toml",
+        include_str!("../params/scenarios/paper.toml"),
+    ),
+];
+
+/// Where the shipped scenarios live (built-in and in the repository).
+const SCENARIO_DIR: &str = "params/scenarios";
+
+/// The repository path of a built-in file named by `path`, `..` and `.` resolved; None when
+/// `path` does not start with `builtin:`.
+fn builtin_key(path: &Path) -> Option<String> {
+    let rest = path.to_str()?.strip_prefix(PREFIX)?;
+    let mut parts: Vec<&str> = Vec::new();
+    for part in rest.split('/') {
+        match part {
+            "" | "." => {}
+            ".." => {
+                parts.pop();
+            }
+            p => parts.push(p),
+        }
+    }
+    Some(parts.join("/"))
+}
+
+/// Whether `path` names a built-in file (existing or not).
+pub fn is_builtin(path: &Path) -> bool {
+    builtin_key(path).is_some()
+}
+
+/// The text of a file on disk or built in.
+pub fn read(path: &Path) -> std::io::Result<Cow<'static, str>> {
+    match builtin_key(path) {
+        Some(key) => FILES
+            .iter()
+            .find(|(name, _)| *name == key)
+            .map(|(_, text)| Cow::Borrowed(*text))
+            .ok_or_else(|| {
+                std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("no built-in file {key} (built in: {})", names().join(", ")),
+                )
+            }),
+        None => std::fs::read_to_string(path).map(Cow::Owned),
+    }
+}
+
+/// `path`'s `relative` file: a sibling on disk, or within the built-in files. An absolute or
+/// `builtin:` path is taken as it is.
+pub fn resolve(dir_of: &Path, relative: &Path) -> PathBuf {
+    if is_builtin(relative) || relative.is_absolute() {
+        return relative.to_path_buf();
+    }
+    let dir = dir_of.parent().unwrap_or(Path::new("."));
+    if is_builtin(dir_of) {
+        // Path::join would treat `builtin:` as an ordinary folder name; keep it a prefix.
+        let joined = PathBuf::from(format!("{}/{}", dir.display(), relative.display()));
+        let key = builtin_key(&joined).unwrap_or_default();
+        PathBuf::from(format!("{PREFIX}{key}"))
+    } else {
+        dir.join(relative)
+    }
+}
+
+/// Every built-in file's repository path.
+pub fn names() -> Vec<&'static str> {
+    FILES.iter().map(|(name, _)| *name).collect()
+}
+
+/// The shipped scenarios' names (`paper`, …).
+pub fn scenario_names() -> Vec<&'static str> {
+    FILES
+        .iter()
+        .filter_map(|(name, _)| name.strip_prefix(SCENARIO_DIR)?.strip_prefix('/'))
+        .filter_map(|name| name.strip_suffix(".toml"))
+        .collect()
+}
+
+/// A scenario given on the command line: a file if one exists at that path, else a shipped
+/// scenario by name (`paper` → `builtin:params/scenarios/paper.toml`).
+pub fn scenario(name_or_path: &str) -> PathBuf {
+    let path = Path::new(name_or_path);
+    if path.exists() || is_builtin(path) {
+        return path.to_path_buf();
+    }
+    if scenario_names().contains(&name_or_path) {
+        return PathBuf::from(format!("{PREFIX}{SCENARIO_DIR}/{name_or_path}.toml"));
+    }
+    path.to_path_buf()
+}
