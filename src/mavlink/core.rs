@@ -1,6 +1,7 @@
-//! The MAVLink vehicle core: per-link state, the command, parameter, guided and mission
-//! microservices, and telemetry scheduling. Time comes in as an argument; bytes go out through
-//! `take_outgoing`. Every command addressed to us gets exactly one COMMAND_ACK.
+//! The MAVLink vehicle core: per-link state, outgoing frames and telemetry scheduling, and the
+//! dispatcher that hands each incoming message to its microservice (`command`, `params`,
+//! `guided` below; `super::mission`, `super::sticks`). Time comes in as an argument; bytes go
+//! out through `take_outgoing`. Every command addressed to us gets exactly one COMMAND_ACK.
 
 // SET_MODE, REQUEST_DATA_STREAM and the *_INT / BODY_NED frames are deprecated in the XML but
 // still what QGroundControl, MAVProxy and pymavlink send.
@@ -17,10 +18,17 @@ use super::identity::{AUTOPILOT_COMPONENT, mode_from_arducopter_number};
 use super::mission::{MissionService, Reply, StoredMission, wire_of_float, wire_of_int};
 use super::streams::{Schedule, default_interval};
 use super::telemetry;
+
+mod command;
+mod guided;
+mod params;
+
 use crate::control::YawTarget;
 use crate::params::PARAMS;
 use crate::sim::{SimTime, SimVehicle};
 use crate::vehicle::{FlightMode, GeoPoint, MissionState, Refusal, Severity, TestThrottle};
+use command::{Command, Executed};
+use params::char_array_str;
 
 /// A peer: one UDP address or TCP connection, named by the I/O layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -40,25 +48,11 @@ struct Link {
     last_heard: Option<SimTime>,
 }
 
-/// A command already executed, remembered to answer retransmissions without re-executing.
-#[derive(Clone, Copy, Debug)]
-struct Executed {
-    sender: (u8, u8),
-    command: u16,
-    result: MavResult,
-    at: SimTime,
-}
-
-const RECENT_COMMANDS: usize = 32;
-/// A retransmission older than this is executed again, µs.
-const RETRANSMIT_WINDOW_US: u64 = 5_000_000;
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
 const MAX_OUTBOX: usize = 4096;
 /// The launcher's commands (mavlink/firedrone.xml; no shipped dialect uses these ids).
 pub const MAV_CMD_DO_FIRE_ROCKET: u16 = MavCmd::MAV_CMD_DO_FIRE_ROCKET as u16;
 pub const MAV_CMD_DO_ARM_LAUNCHER: u16 = MavCmd::MAV_CMD_DO_ARM_LAUNCHER as u16;
-/// Largest horizontal speed a command may ask for (WPNAV_SPEED's range), m/s.
-const MAX_COMMANDED_SPEED: f64 = 50.0;
 /// MAVLink FTP: the NAK opcode and the "file not found" error code.
 const FTP_NAK: u8 = 129;
 const FTP_ERR_FILE_NOT_FOUND: u8 = 10;
@@ -76,20 +70,6 @@ struct IncomingItem {
     guided: (MavFrame, f64, f64, f64),
     wire: Result<super::mission::WireItem, super::mission::ItemError>,
     legacy: bool,
-}
-
-/// A command as both COMMAND_LONG and COMMAND_INT carry it.
-#[derive(Clone, Copy, Debug)]
-struct Command {
-    id: u16,
-    p: [f32; 4],
-    /// COMMAND_LONG params 5–7 as given; for COMMAND_INT, x and y scaled to degrees (e7).
-    x: f64,
-    y: f64,
-    z: f32,
-    /// COMMAND_INT's frame (None for COMMAND_LONG).
-    frame: Option<MavFrame>,
-    confirmation: u8,
 }
 
 pub struct MavlinkVehicle {
@@ -177,29 +157,6 @@ impl MavlinkVehicle {
                 Reply::Text(severity, text) => self.status_text(sysid, severity, &text),
             }
         }
-    }
-
-    /// Runs `execute` (a command) and sends its COMMAND_ACK before anything `execute` sent: the
-    /// requested message, a STATUSTEXT giving the reason for a refusal.
-    fn acknowledged(
-        &mut self,
-        link: LinkId,
-        sender: (u8, u8),
-        command: u16,
-        sysid: u8,
-        execute: impl FnOnce(&mut Self) -> MavResult,
-    ) -> MavResult {
-        self.deferred = Some(Vec::new());
-        let result = execute(self);
-        let later = self.deferred.take().unwrap_or_default();
-        self.ack(link, sender, command, result, sysid);
-        for (to, sysid, msg) in later {
-            match to {
-                Some(link) => self.send(link, sysid, &msg),
-                None => self.broadcast(sysid, &msg),
-            }
-        }
-        result
     }
 
     /// MISSION_ITEM(_INT): with current = 2 a guided go-to (ArduPilot's convention), otherwise
@@ -440,28 +397,10 @@ impl MavlinkVehicle {
         };
         match msg {
             MavMessage::COMMAND_LONG(c) if for_us(c.target_system, c.target_component) => {
-                let cmd = Command {
-                    id: c.command as u16,
-                    p: [c.param1, c.param2, c.param3, c.param4],
-                    x: c.param5 as f64,
-                    y: c.param6 as f64,
-                    z: c.param7,
-                    frame: None,
-                    confirmation: c.confirmation,
-                };
-                self.command(link, sender, cmd, v);
+                self.command(link, sender, Command::from_long(c), v);
             }
             MavMessage::COMMAND_INT(c) if for_us(c.target_system, c.target_component) => {
-                let cmd = Command {
-                    id: c.command as u16,
-                    p: [c.param1, c.param2, c.param3, c.param4],
-                    x: c.x as f64 * 1e-7,
-                    y: c.y as f64 * 1e-7,
-                    z: c.z,
-                    frame: Some(c.frame),
-                    confirmation: 0,
-                };
-                self.command(link, sender, cmd, v);
+                self.command(link, sender, Command::from_int(c), v);
             }
             MavMessage::SET_MODE(m) if m.target_system == sysid => {
                 let command = MavCmd::MAV_CMD_DO_SET_MODE as u16;
@@ -679,58 +618,39 @@ impl MavlinkVehicle {
         for_us: &dyn Fn(u8, u8) -> bool,
     ) {
         let p = &frame.payload;
-        let f32_at = |i: usize| f32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
-        let i32_at = |i: usize| i32::from_le_bytes([p[i], p[i + 1], p[i + 2], p[i + 3]]);
-        let cmd = match frame.message_id {
-            COMMAND_LONG_DATA::ID if p.len() >= COMMAND_LONG_DATA::ENCODED_LEN => Command {
-                id: u16::from_le_bytes([p[28], p[29]]),
-                p: [f32_at(0), f32_at(4), f32_at(8), f32_at(12)],
-                x: f32_at(16) as f64,
-                y: f32_at(20) as f64,
-                z: f32_at(24),
-                frame: None,
-                confirmation: p[32],
-            },
-            COMMAND_INT_DATA::ID if p.len() >= COMMAND_INT_DATA::ENCODED_LEN => Command {
-                id: u16::from_le_bytes([p[28], p[29]]),
-                p: [f32_at(0), f32_at(4), f32_at(8), f32_at(12)],
-                x: i32_at(16) as f64 * 1e-7,
-                y: i32_at(20) as f64 * 1e-7,
-                z: f32_at(24),
-                frame: None,
-                confirmation: 0,
-            },
-            MISSION_ITEM_INT_DATA::ID | MISSION_ITEM_DATA::ID if p.len() >= 35 => {
-                // An item whose command or frame the dialect does not know.
-                if for_us(p[32], p[33]) {
-                    let command = u16::from_le_bytes([p[30], p[31]]);
-                    let known = <MavCmd as num_traits::FromPrimitive>::from_u16(command).is_some();
-                    let (result, reason) = if known {
-                        (
-                            MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
-                            format!("frame {}", p[34]),
-                        )
-                    } else {
-                        (
-                            MavMissionResult::MAV_MISSION_UNSUPPORTED,
-                            format!("command {command}"),
-                        )
-                    };
-                    let seq = u16::from_le_bytes([p[28], p[29]]);
-                    let error = super::mission::ItemError {
-                        result,
-                        reason: format!("{reason} not supported"),
-                    };
-                    let legacy = frame.message_id == MISSION_ITEM_DATA::ID;
-                    let sender = (frame.system_id, frame.component_id);
-                    self.upload_item(link, sender, seq, Err(error), legacy, v);
-                }
-                return;
+        if let Some(cmd) = Command::from_raw(frame.message_id, p) {
+            if for_us(p[30], p[31]) {
+                self.command(link, (frame.system_id, frame.component_id), cmd, v);
             }
-            _ => return,
-        };
-        if for_us(p[30], p[31]) {
-            self.command(link, (frame.system_id, frame.component_id), cmd, v);
+            return;
+        }
+        let item = matches!(
+            frame.message_id,
+            MISSION_ITEM_INT_DATA::ID | MISSION_ITEM_DATA::ID
+        );
+        // A mission item whose command or frame the dialect does not know.
+        if item && p.len() >= 35 && for_us(p[32], p[33]) {
+            let command = u16::from_le_bytes([p[30], p[31]]);
+            let known = <MavCmd as num_traits::FromPrimitive>::from_u16(command).is_some();
+            let (result, reason) = if known {
+                (
+                    MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
+                    format!("frame {}", p[34]),
+                )
+            } else {
+                (
+                    MavMissionResult::MAV_MISSION_UNSUPPORTED,
+                    format!("command {command}"),
+                )
+            };
+            let seq = u16::from_le_bytes([p[28], p[29]]);
+            let error = super::mission::ItemError {
+                result,
+                reason: format!("{reason} not supported"),
+            };
+            let legacy = frame.message_id == MISSION_ITEM_DATA::ID;
+            let sender = (frame.system_id, frame.component_id);
+            self.upload_item(link, sender, seq, Err(error), legacy, v);
         }
     }
 
@@ -751,552 +671,4 @@ impl MavlinkVehicle {
         });
         self.send(link, sysid, &ack);
     }
-
-    fn ack(&mut self, link: LinkId, sender: (u8, u8), command: u16, result: MavResult, sysid: u8) {
-        let ack = COMMAND_ACK_DATA {
-            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
-            result,
-            progress: 0,
-            result_param2: 0,
-            target_system: sender.0,
-            target_component: sender.1,
-        };
-        self.push(link, |seq| {
-            encode_command_ack(sysid, AUTOPILOT_COMPONENT, seq, command, &ack)
-        });
-    }
-
-    fn command(&mut self, link: LinkId, sender: (u8, u8), cmd: Command, v: &mut SimVehicle) {
-        let now = v.time();
-        let sysid = v.autopilot().sysid();
-        if cmd.confirmation > 0
-            && let Some(done) = self
-                .recent
-                .iter()
-                .rev()
-                .find(|e| e.sender == sender && e.command == cmd.id)
-            && now.micros_since(done.at) < RETRANSMIT_WINDOW_US
-        {
-            let result = done.result;
-            self.ack(link, sender, cmd.id, result, sysid);
-            return;
-        }
-        let result = self.acknowledged(link, sender, cmd.id, sysid, |core| {
-            match core.execute(link, &cmd, v) {
-                Ok(r) => r,
-                Err(refusal) => {
-                    core.status_text(sysid, Severity::Warning, &refusal.0);
-                    MavResult::MAV_RESULT_DENIED
-                }
-            }
-        });
-        if self.recent.len() >= RECENT_COMMANDS {
-            self.recent.pop_front();
-        }
-        self.recent.push_back(Executed {
-            sender,
-            command: cmd.id,
-            result,
-            at: now,
-        });
-    }
-
-    fn execute(
-        &mut self,
-        link: LinkId,
-        c: &Command,
-        v: &mut SimVehicle,
-    ) -> Result<MavResult, Refusal> {
-        const ACCEPTED: MavResult = MavResult::MAV_RESULT_ACCEPTED;
-        let landed = v.is_landed();
-        let estimate = v.estimate();
-        let now = v.time();
-        let sysid = v.autopilot().sysid();
-        let p = c.p;
-        let finite = |x: f32, what: &str| {
-            if x.is_finite() {
-                Ok(x as f64)
-            } else {
-                Err(Refusal(format!("{what} is not a number")))
-            }
-        };
-        match c.id {
-            400 => {
-                // COMPONENT_ARM_DISARM
-                let ap = v.autopilot_mut();
-                if p[0] == 1.0 {
-                    ap.arm(p[1] == 2989.0, landed)?;
-                } else if p[0] == 0.0 {
-                    ap.disarm(p[1] == 21196.0, landed)?;
-                } else {
-                    return Err(Refusal(format!("Arm: param1 {} must be 0 or 1", p[0])));
-                }
-                Ok(ACCEPTED)
-            }
-            176 => {
-                let (base, custom) = (finite(p[0], "Base mode")?, finite(p[1], "Custom mode")?);
-                Ok(self.set_mode_numbers(base as u32, custom as u32, v))
-            }
-            22 => {
-                // NAV_TAKEOFF: param7 altitude above home
-                let alt = finite(c.z, "Takeoff altitude")?;
-                v.autopilot_mut().takeoff(alt, &estimate, landed)?;
-                Ok(ACCEPTED)
-            }
-            21 => {
-                v.autopilot_mut()
-                    .set_mode(FlightMode::Land, &estimate, landed)?;
-                Ok(ACCEPTED)
-            }
-            20 => {
-                v.autopilot_mut()
-                    .set_mode(FlightMode::Rtl, &estimate, landed)?;
-                Ok(ACCEPTED)
-            }
-            192 => {
-                // DO_REPOSITION: p1 speed, p2 flags (1 = switch to GUIDED), p4 yaw deg, lat/lon/alt
-                if v.autopilot().mode() != FlightMode::Guided {
-                    if p[1] as u32 & 1 == 0 {
-                        return Err(Refusal(
-                            "Reposition: not in GUIDED (set the CHANGE_MODE flag)".into(),
-                        ));
-                    }
-                    v.autopilot_mut()
-                        .set_mode(FlightMode::Guided, &estimate, landed)?;
-                }
-                let frame = c.frame.unwrap_or(MavFrame::MAV_FRAME_GLOBAL);
-                let target = self.global_to_ned(frame, c.x, c.y, c.z as f64, v)?;
-                let heading = p[3].is_finite().then(|| (p[3] as f64).to_radians());
-                if p[0] > 0.0 && p[0].is_finite() {
-                    v.set_speed_xy((p[0] as f64).min(MAX_COMMANDED_SPEED));
-                }
-                v.autopilot_mut().goto(target, heading, landed)?;
-                Ok(ACCEPTED)
-            }
-            178 => {
-                // DO_CHANGE_SPEED: p1 type (0/1 horizontal), p2 speed m/s
-                if p[0] as i32 > 1 {
-                    return Err(Refusal(format!(
-                        "Change speed: speed type {} not supported (0, 1)",
-                        p[0]
-                    )));
-                }
-                let speed = finite(p[1], "Speed")?;
-                if speed > 0.0 {
-                    v.set_speed_xy(speed.min(MAX_COMMANDED_SPEED));
-                }
-                Ok(ACCEPTED)
-            }
-            115 => {
-                // CONDITION_YAW: p1 angle deg, p3 direction, p4 1 = relative
-                let angle = finite(p[0], "Yaw angle")?.to_radians();
-                let heading = if p[3] != 0.0 {
-                    let dir = if p[2] < 0.0 { -1.0 } else { 1.0 };
-                    estimate.heading() + dir * angle
-                } else {
-                    angle
-                };
-                v.autopilot_mut().set_heading(heading)?;
-                Ok(ACCEPTED)
-            }
-            179 => {
-                // DO_SET_HOME: p1 1 = here, else lat/lon/alt
-                let home = if p[0] == 1.0 {
-                    v.autopilot().frame().to_geo(&estimate.position)
-                } else {
-                    GeoPoint {
-                        lat_deg: c.x,
-                        lon_deg: c.y,
-                        alt_m: c.z as f64,
-                    }
-                };
-                v.autopilot_mut().set_home(home)?;
-                Ok(ACCEPTED)
-            }
-            512 => {
-                // REQUEST_MESSAGE
-                let id = finite(p[0], "Message id")? as u32;
-                match telemetry::build(id, v, self.unix_epoch_us) {
-                    Some(msg) => {
-                        self.send(link, sysid, &msg);
-                        Ok(ACCEPTED)
-                    }
-                    None => Err(Refusal(format!("Request message: id {id} not available"))),
-                }
-            }
-            520 => {
-                let msg = telemetry::autopilot_version(v);
-                self.send(link, sysid, &msg);
-                Ok(ACCEPTED)
-            }
-            519 => {
-                self.send(link, sysid, &telemetry::protocol_version());
-                Ok(ACCEPTED)
-            }
-            511 => {
-                // SET_MESSAGE_INTERVAL: p1 id, p2 µs (−1 stop, 0 default)
-                let id = finite(p[0], "Message id")? as u32;
-                let us = finite(p[1], "Interval")?;
-                if telemetry::build(id, v, self.unix_epoch_us).is_none() {
-                    return Err(Refusal(format!("Message interval: id {id} not available")));
-                }
-                let interval = if us < 0.0 {
-                    None
-                } else if us == 0.0 {
-                    default_interval(id).or(Some(1_000_000))
-                } else {
-                    Some(us as u64)
-                };
-                if let Some(l) = self.links.get_mut(&link) {
-                    l.schedule.set_interval(id, interval, now);
-                }
-                Ok(ACCEPTED)
-            }
-            510 => {
-                let id = finite(p[0], "Message id")? as u32;
-                let interval_us = if telemetry::build(id, v, self.unix_epoch_us).is_none() {
-                    -1
-                } else {
-                    self.links
-                        .get(&link)
-                        .and_then(|l| l.schedule.interval(id))
-                        .map_or(0, |us| us as i32)
-                };
-                let msg = MavMessage::MESSAGE_INTERVAL(MESSAGE_INTERVAL_DATA {
-                    interval_us,
-                    message_id: id as u16,
-                });
-                self.send(link, sysid, &msg);
-                Ok(ACCEPTED)
-            }
-            246 => {
-                // PREFLIGHT_REBOOT_SHUTDOWN: p1 1 = reboot the autopilot
-                match p[0] as i32 {
-                    0 => Ok(ACCEPTED),
-                    1 => {
-                        if v.autopilot().is_armed() {
-                            return Err(Refusal("Reboot: disarm first".into()));
-                        }
-                        self.reboot_requested = true;
-                        Ok(ACCEPTED)
-                    }
-                    _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
-                }
-            }
-            300 => {
-                // MISSION_START: p1 first item, p2 last (0, 0: the whole mission)
-                if p[0] != 0.0 || p[1] != 0.0 {
-                    if !(p[0] >= 1.0 && p[0].fract() == 0.0) {
-                        return Err(Refusal(format!("Mission start: first item {}", p[0])));
-                    }
-                    v.autopilot_mut().set_mission_seq(p[0] as usize)?;
-                }
-                v.autopilot_mut()
-                    .set_mode(FlightMode::Auto, &estimate, landed)?;
-                Ok(ACCEPTED)
-            }
-            193 => {
-                // DO_PAUSE_CONTINUE: p1 0 pause, 1 continue
-                let pause = match p[0] {
-                    0.0 => true,
-                    1.0 => false,
-                    x => return Err(Refusal(format!("Pause/continue: param1 {x} (0 or 1)"))),
-                };
-                v.autopilot_mut().pause_mission(pause)?;
-                Ok(ACCEPTED)
-            }
-            183 => {
-                // DO_SET_SERVO: p1 output, p2 PWM µs (the launcher's trigger output fires)
-                let channel = finite(p[0], "Servo output")?;
-                let pwm = finite(p[1], "PWM")?;
-                if !(0.0..=u16::MAX as f64).contains(&pwm) || channel.fract() != 0.0 {
-                    return Err(Refusal(format!(
-                        "Set servo: output {channel} PWM {pwm} invalid"
-                    )));
-                }
-                v.set_servo(channel as u16, pwm as u16)?;
-                Ok(ACCEPTED)
-            }
-            209 => {
-                // DO_MOTOR_TEST: p1 motor (ArduCopter test sequence, 1-based), p2 throttle type
-                // (0 percent, 1 PWM), p3 throttle, p4 seconds, p5 motor count
-                let throttle = match p[1] as i32 {
-                    0 => TestThrottle::Percent(finite(p[2], "Throttle")?),
-                    1 => TestThrottle::Pwm(finite(p[2], "Throttle")?),
-                    t => {
-                        return Err(Refusal(format!(
-                            "Motor Test: throttle type {t} not supported (0 percent, 1 PWM)"
-                        )));
-                    }
-                };
-                let seconds = finite(p[3], "Timeout")?;
-                v.motor_test(p[0] as f64, throttle, seconds, c.x)?;
-                Ok(ACCEPTED)
-            }
-            MAV_CMD_DO_ARM_LAUNCHER => {
-                let on = if p[0] == 1.0 {
-                    true
-                } else if p[0] == 0.0 {
-                    false
-                } else {
-                    return Err(Refusal(format!(
-                        "Launcher: param1 {} must be 1 (arm) or 0 (safe)",
-                        p[0]
-                    )));
-                };
-                v.autopilot_mut().arm_launcher(on, landed)?;
-                Ok(ACCEPTED)
-            }
-            MAV_CMD_DO_FIRE_ROCKET => {
-                if p[0] != 0.0 {
-                    return Err(Refusal(format!(
-                        "Fire: tube {} (only 0, the next loaded, is supported)",
-                        p[0]
-                    )));
-                }
-                v.fire_rocket()?;
-                Ok(ACCEPTED)
-            }
-            _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),
-        }
-    }
-
-    fn set_mode_numbers(
-        &mut self,
-        base_mode: u32,
-        custom_mode: u32,
-        v: &mut SimVehicle,
-    ) -> MavResult {
-        let sysid = v.autopilot().sysid();
-        if base_mode & MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits() as u32 == 0 {
-            self.status_text(
-                sysid,
-                Severity::Warning,
-                "Mode change: only custom modes are supported",
-            );
-            return MavResult::MAV_RESULT_DENIED;
-        }
-        let Some(mode) = mode_from_arducopter_number(custom_mode) else {
-            self.status_text(
-                sysid,
-                Severity::Warning,
-                &format!("Mode change: unknown mode {custom_mode}"),
-            );
-            return MavResult::MAV_RESULT_DENIED;
-        };
-        let (estimate, landed) = (v.estimate(), v.is_landed());
-        match v.autopilot_mut().set_mode(mode, &estimate, landed) {
-            Ok(()) => MavResult::MAV_RESULT_ACCEPTED,
-            Err(r) => {
-                self.status_text(sysid, Severity::Warning, &r.0);
-                MavResult::MAV_RESULT_DENIED
-            }
-        }
-    }
-
-    fn send_param(&mut self, link: LinkId, index: usize, v: &SimVehicle) {
-        let msg = param_value(index, v);
-        let sysid = v.autopilot().sysid();
-        self.send(link, sysid, &msg);
-    }
-
-    fn param_set(&mut self, p: &PARAM_SET_DATA, v: &mut SimVehicle) {
-        let sysid = v.autopilot().sysid();
-        let name = char_array_str(p.param_id.as_slice());
-        let Some(index) = crate::params::index_of_mav_name(&name) else {
-            self.status_text(
-                sysid,
-                Severity::Warning,
-                &format!("Param set: {name} not found"),
-            );
-            return;
-        };
-        let def = &PARAMS[index];
-        let value = p.param_value as f64 / def.mav_scale;
-        // A float32 round trip must not count as a change: keep the stored value if it matches.
-        let current = v.params().value(index);
-        let unchanged = (current * def.mav_scale) as f32 == p.param_value;
-        // Set even when unchanged: setting LNCH_ROUNDS to what it was still reloads.
-        let result = v.set_param(index, if unchanged { current } else { value });
-        if let Err(reason) = result {
-            self.status_text(
-                sysid,
-                Severity::Warning,
-                &format!("{name} {}: {reason}", p.param_value),
-            );
-        }
-        let msg = param_value(index, v);
-        self.broadcast(sysid, &msg);
-    }
-
-    /// NED target for a global position in `frame` (lat/lon in degrees, altitude in m).
-    fn global_to_ned(
-        &self,
-        frame: MavFrame,
-        lat: f64,
-        lon: f64,
-        alt: f64,
-        v: &SimVehicle,
-    ) -> Result<Vector3<f64>, Refusal> {
-        let ap = v.autopilot();
-        let home_alt = ap.home_geo().alt_m;
-        let amsl = match frame {
-            MavFrame::MAV_FRAME_GLOBAL | MavFrame::MAV_FRAME_GLOBAL_INT => alt,
-            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT
-            | MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT => home_alt + alt,
-            other => {
-                return Err(Refusal(format!(
-                    "Global target: frame {other:?} not supported"
-                )));
-            }
-        };
-        let g = GeoPoint {
-            lat_deg: lat,
-            lon_deg: lon,
-            alt_m: amsl,
-        };
-        if !g.is_valid() {
-            return Err(Refusal("Global target: invalid location".into()));
-        }
-        // lat = lon = 0 means "keep the current horizontal position" (ArduPilot's convention).
-        let mut ned = ap.frame().to_ned(&g);
-        if lat == 0.0 && lon == 0.0 {
-            let here = v.estimate().position;
-            ned.x = here.x;
-            ned.y = here.y;
-        }
-        Ok(ned)
-    }
-
-    fn guided_mission_item(
-        &self,
-        frame: MavFrame,
-        lat: f64,
-        lon: f64,
-        alt: f64,
-        v: &mut SimVehicle,
-    ) -> Result<(), Refusal> {
-        if v.autopilot().mode() != FlightMode::Guided {
-            return Err(Refusal("Guided go-to: not in GUIDED".into()));
-        }
-        let target = self.global_to_ned(frame, lat, lon, alt, v)?;
-        let landed = v.is_landed();
-        v.autopilot_mut().goto(target, None, landed)
-    }
-
-    fn local_target(
-        &self,
-        t: &SET_POSITION_TARGET_LOCAL_NED_DATA,
-        v: &mut SimVehicle,
-    ) -> Result<(), Refusal> {
-        let estimate = v.estimate();
-        let heading_now = estimate.heading();
-        let pos = Vector3::new(t.x as f64, t.y as f64, t.z as f64);
-        let vel = Vector3::new(t.vx as f64, t.vy as f64, t.vz as f64);
-        let (pos, vel) = match t.coordinate_frame {
-            MavFrame::MAV_FRAME_LOCAL_NED => (pos, vel),
-            MavFrame::MAV_FRAME_LOCAL_OFFSET_NED => (estimate.position + pos, vel),
-            MavFrame::MAV_FRAME_BODY_NED | MavFrame::MAV_FRAME_BODY_OFFSET_NED => {
-                let r = Rotation3::from_axis_angle(&Vector3::z_axis(), heading_now);
-                (estimate.position + r * pos, r * vel)
-            }
-            other => {
-                return Err(Refusal(format!(
-                    "Position target: frame {other:?} not supported"
-                )));
-            }
-        };
-        self.apply_target(t.type_mask.bits(), pos, vel, t.yaw, t.yaw_rate, v)
-    }
-
-    fn global_target(
-        &self,
-        t: &SET_POSITION_TARGET_GLOBAL_INT_DATA,
-        v: &mut SimVehicle,
-    ) -> Result<(), Refusal> {
-        let mask = t.type_mask.bits();
-        let pos = if mask & 0x7 == 0 {
-            self.global_to_ned(
-                t.coordinate_frame,
-                t.lat_int as f64 * 1e-7,
-                t.lon_int as f64 * 1e-7,
-                t.alt as f64,
-                v,
-            )?
-        } else {
-            Vector3::zeros()
-        };
-        let vel = Vector3::new(t.vx as f64, t.vy as f64, t.vz as f64);
-        self.apply_target(mask, pos, vel, t.yaw, t.yaw_rate, v)
-    }
-
-    /// Applies a position/velocity target with ArduCopter's type-mask rules.
-    fn apply_target(
-        &self,
-        mask: u16,
-        pos: Vector3<f64>,
-        vel: Vector3<f64>,
-        yaw: f32,
-        yaw_rate: f32,
-        v: &mut SimVehicle,
-    ) -> Result<(), Refusal> {
-        let use_pos = match mask & 0x7 {
-            0 => true,
-            0x7 => false,
-            _ => {
-                return Err(Refusal(format!(
-                    "Position target: type mask {mask:#06x} ignores only part of the position"
-                )));
-            }
-        };
-        let use_vel = match mask & 0x38 {
-            0 => true,
-            0x38 => false,
-            _ => {
-                return Err(Refusal(format!(
-                    "Position target: type mask {mask:#06x} ignores only part of the velocity"
-                )));
-            }
-        };
-        if !use_pos && !use_vel {
-            return Err(Refusal(format!(
-                "Position target: type mask {mask:#06x} sets neither position nor velocity"
-            )));
-        }
-        let heading = (mask & 0x400 == 0).then_some(yaw as f64);
-        let rate = (mask & 0x800 == 0).then_some(yaw_rate as f64);
-        for x in [heading, rate].into_iter().flatten() {
-            if !x.is_finite() {
-                return Err(Refusal("Position target: yaw is not a number".into()));
-            }
-        }
-        let (now, landed) = (v.time(), v.is_landed());
-        let ap = v.autopilot_mut();
-        match (use_pos, use_vel) {
-            (true, false) => ap.goto(pos, heading, landed),
-            (false, true) => {
-                let yaw = heading
-                    .map(YawTarget::Heading)
-                    .or(rate.map(YawTarget::Rate));
-                ap.fly_velocity(vel, yaw, now, landed)
-            }
-            _ => ap.fly_position_velocity(pos, vel, heading, landed),
-        }
-    }
-}
-
-fn param_value(index: usize, v: &SimVehicle) -> MavMessage {
-    let def = &PARAMS[index];
-    MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
-        param_value: (v.params().value(index) * def.mav_scale) as f32,
-        param_count: PARAMS.len() as u16,
-        param_index: index as u16,
-        param_id: def.mav_name.into(),
-        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
-    })
-}
-
-fn char_array_str(bytes: &[u8]) -> String {
-    let end = bytes.iter().position(|&b| b == 0).unwrap_or(bytes.len());
-    String::from_utf8_lossy(&bytes[..end]).into_owned()
 }
