@@ -104,10 +104,11 @@ pub fn scenario_names() -> Vec<&'static str> {
 }
 
 /// A scenario given on the command line: a file if one exists at that path, else a shipped
-/// scenario by name (`paper` → `builtin:params/scenarios/paper.toml`).
+/// scenario by name (`paper` → `builtin:params/scenarios/paper.toml`). A folder of the same
+/// name (the output of `scenario paper --out paper`) does not hide the shipped scenario.
 pub fn scenario(name_or_path: &str) -> PathBuf {
     let path = Path::new(name_or_path);
-    if path.exists() || is_builtin(path) {
+    if path.is_file() || is_builtin(path) {
         return path.to_path_buf();
     }
     if scenario_names().contains(&name_or_path) {

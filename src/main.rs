@@ -241,7 +241,7 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
 /// A scenario named on the command line: a file, or a shipped scenario by name.
 fn scenario_path(name: &str) -> Result<PathBuf, String> {
     let path = builtin::scenario(name);
-    if path.exists() || builtin::is_builtin(&path) {
+    if path.is_file() || builtin::is_builtin(&path) {
         Ok(path)
     } else {
         Err(format!(

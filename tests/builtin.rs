@@ -89,6 +89,17 @@ fn in_an_empty_folder_the_binary_flies_the_paper_scenario_by_name() {
     );
     assert!(stdout.contains("through the window"), "{stdout}");
     assert!(cwd.path().join("paper/flight.csv").is_file());
+    // The output folder `paper` does not hide the shipped scenario `paper`.
+    let again = binary()
+        .current_dir(cwd.path())
+        .args(["scenario", "paper", "--out", "paper"])
+        .output()
+        .unwrap();
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
 
     let out = binary()
         .current_dir(cwd.path())
