@@ -402,7 +402,7 @@ impl MavlinkVehicle {
             MavMessage::COMMAND_INT(c) if for_us(c.target_system, c.target_component) => {
                 self.command(link, sender, Command::from_int(c), v);
             }
-            MavMessage::SET_MODE(m) if m.target_system == sysid => {
+            MavMessage::SET_MODE(m) if m.target_system == sysid || m.target_system == 0 => {
                 let command = MavCmd::MAV_CMD_DO_SET_MODE as u16;
                 self.acknowledged(link, sender, command, sysid, |core| {
                     core.set_mode_numbers(m.base_mode.bits() as u32, m.custom_mode, v)

@@ -228,9 +228,10 @@ def _child(cfg: dict) -> int:
         wait_for(lambda: rel_alt() >= TAKEOFF_ALT * 0.95, budget(TAKEOFF_ALT / 2.5 + 15.0),
                  f"relative altitude >= 95 % of {TAKEOFF_ALT} m")
         reached = rel_alt()
-        wait_for(lambda: abs(rel_alt() - TAKEOFF_ALT) <= 0.3
-                 and abs(vehicle.velocity[2] or 0.0) <= 0.2,
+        wait_for(lambda: abs(rel_alt() - TAKEOFF_ALT) <= 0.2
+                 and abs(vehicle.velocity[2] or 0.0) <= 0.1,
                  budget(15.0), f"settled at {TAKEOFF_ALT} m")
+        time.sleep(2.0 / speedup)  # two simulated seconds more: any overshoot shows in max_alt
         emit("takeoff", reached=reached, settled=rel_alt(), max_alt=track["max_alt"],
              ekf_ok_armed=vehicle.ekf_ok, mode=vehicle.mode.name)
 
@@ -365,7 +366,7 @@ def test_dronekit_simple_goto_example(sitl, tmp_path, geo, copter_modes):
     t = steps["takeoff"]
     assert t["reached"] >= 0.95 * TAKEOFF_ALT, t
     assert t["max_alt"] <= TAKEOFF_ALT + 1.0, f"take-off overshoot to {t['max_alt']:.2f} m"
-    assert abs(t["settled"] - TAKEOFF_ALT) <= 0.3, t
+    assert abs(t["settled"] - TAKEOFF_ALT) <= 0.2, t
     assert t["ekf_ok_armed"] is True and t["mode"] == "GUIDED", t
 
     for name, speed in (("leg1", AIRSPEED), ("leg2", GROUNDSPEED)):
@@ -387,10 +388,12 @@ def test_dronekit_simple_goto_example(sitl, tmp_path, geo, copter_modes):
     by_cmd: dict[int, list[int]] = {}
     for cmd, result in d["acks"]:
         by_cmd.setdefault(cmd, []).append(result)
-    # Accepted: DO_SET_MODE (GUIDED, RTL), arm, take-off, two DO_CHANGE_SPEED, 520.
-    for cmd, n in ((176, 2), (400, 1), (22, 1), (178, 2), (520, 1)):
+    # DroneKit ignores them, but each must be ACCEPTED: DO_SET_MODE (GUIDED, RTL), arm,
+    # take-off, two DO_CHANGE_SPEED (the capability request, 520, is usually answered during
+    # connect, before the script's listener exists).
+    for cmd, n in ((176, 2), (400, 1), (22, 1), (178, 2), (520, 0)):
         results = by_cmd.get(cmd, [])
-        assert len(results) >= n and set(results) == {0}, (
+        assert len(results) >= n and set(results) <= {0}, (
             f"COMMAND_ACK results for {cmd}: {results}, want >= {n} x ACCEPTED; all: {by_cmd}")
     assert d["mission_acks"] == [0, 0], (
         f"MISSION_ACK for the two simple_goto MISSION_ITEMs: {d['mission_acks']}")
