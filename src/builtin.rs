@@ -25,6 +25,10 @@ const FILES: &[(&str, &str)] = &[
         include_str!("../params/firedrone-typical-cq.toml"),
     ),
     (
+        "params/paper-exact.toml",
+        include_str!("../params/paper-exact.toml"),
+    ),
+    (
         "params/scenarios/paper.toml",
         include_str!("../params/scenarios/paper.toml"),
     ),

@@ -4,9 +4,14 @@
 pub mod builtin;
 pub mod control;
 pub mod dynamics;
+pub mod estimator;
+pub mod faults;
 pub mod frames;
 pub mod link;
 pub mod mavlink;
 pub mod params;
+pub mod rng;
+pub mod sensors;
 pub mod sim;
+pub mod time;
 pub mod vehicle;

@@ -114,7 +114,7 @@ fn the_ack_comes_before_the_reason_for_a_refusal() {
 
 #[test]
 fn ardupilotmega_messages_stream_in_arducopters_groups() {
-    let mut g = Gcs::new();
+    let mut g = Gcs::real_world();
     g.run(4.0);
     let msgs = g.take();
     let count = |id: u32| msgs.iter().filter(|m| m.message_id() == id).count();
@@ -131,8 +131,15 @@ fn ardupilotmega_messages_stream_in_arducopters_groups() {
     ] {
         assert!(count(id) >= min, "message {id}: {} in 4 s", count(id));
     }
-    // A healthy EKF3 with GPS: the flags DroneKit's is_armable and ekf_ok read.
-    let ekf = only!(&msgs, EKF_STATUS_REPORT)[0].clone();
+    // A healthy EKF3 with GPS: the flags DroneKit's is_armable and ekf_ok read (once the
+    // first fix is in: the first report, at boot, says the position is not known yet).
+    let ekfs = only!(&msgs, EKF_STATUS_REPORT);
+    assert_eq!(
+        ekfs[0].flags.bits() & 0x10,
+        0,
+        "no absolute position at boot"
+    );
+    let ekf = ekfs.last().cloned().unwrap();
     assert_eq!(ekf.flags.bits(), 0x33F);
     for v in [
         ekf.velocity_variance,
@@ -178,13 +185,20 @@ fn ardupilotmega_messages_stream_in_arducopters_groups() {
 #[test]
 fn wind_reports_where_the_wind_comes_from() {
     let mut g = Gcs::new();
-    // Air moving towards the south-east (north −3, east +3 m/s): it comes from the north-west.
-    assert!(g.set_param("SIM_WIND_N", -3.0));
-    assert!(g.set_param("SIM_WIND_E", 3.0));
+    // 6 m/s from the north-west, no time constant, uniform with height: WIND says where it
+    // comes from, as ArduPilot does.
+    for (name, value) in [
+        ("SIM_WIND_T", 1.0),
+        ("SIM_WIND_TC", 0.0),
+        ("SIM_WIND_DIR", 315.0),
+        ("SIM_WIND_SPD", 6.0),
+    ] {
+        assert!(g.set_param(name, value), "{name}");
+    }
     g.run(1.1);
     let wind = only!(g.take(), WIND).last().cloned().unwrap();
     assert!((wind.direction - 315.0).abs() < 0.01, "{}", wind.direction);
-    assert!((wind.speed - 18f32.sqrt()).abs() < 1e-4, "{}", wind.speed);
+    assert!((wind.speed - 6.0).abs() < 1e-4, "{}", wind.speed);
 }
 
 #[test]

@@ -66,7 +66,13 @@ fn shipped_scenarios_load_by_name_and_find_their_built_in_parameters() {
     assert_eq!(path, Path::new("builtin:params/scenarios/paper.toml"));
     let s = Scenario::load(&path).unwrap();
     assert_eq!(s.name, "paper");
-    assert_eq!(s.params, vec![Path::new("builtin:params/firedrone.toml")]);
+    assert_eq!(
+        s.params,
+        vec![
+            Path::new("builtin:params/firedrone.toml"),
+            Path::new("builtin:params/paper-exact.toml")
+        ]
+    );
     s.vehicle_config(&[]).unwrap();
     // A path is still a path.
     let on_disk = repo_path("params/scenarios/paper.toml");

@@ -54,8 +54,9 @@ fn interlocks_refuse_with_their_reasons() {
     // On the ground and disarmed.
     assert_eq!(arm_launcher(&mut g, true), DENIED);
     assert!(last_text(&mut g).contains("not armed"));
-    g.set_mode(4);
-    g.arm();
+    g.run(1.0); // the GPS's first fix (the pre-arm checks need a 3-D fix)
+    assert_eq!(g.set_mode(4), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.arm(), MavResult::MAV_RESULT_ACCEPTED);
     g.take();
     assert_eq!(arm_launcher(&mut g, true), DENIED);
     assert!(last_text(&mut g).contains("not airborne"));

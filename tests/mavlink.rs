@@ -79,7 +79,7 @@ fn default_streams_flow_without_asking() {
                 .contains(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS)
     );
     assert!(sys.voltage_battery > 25_000);
-    let gps = only!(&msgs, GPS_RAW_INT)[0].clone();
+    let gps = only!(&msgs, GPS_RAW_INT).last().cloned().unwrap();
     assert_eq!(gps.fix_type, GpsFixType::GPS_FIX_TYPE_3D_FIX);
     assert_eq!(gps.lat, -353632610);
 }

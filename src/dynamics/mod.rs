@@ -10,6 +10,8 @@ mod plant;
 mod rigid_body;
 mod rocket_flight;
 mod state;
+mod turbulence;
+mod wind;
 
 pub use airframe::{Airframe, Motor, Spin};
 pub use environment::{Environment, GROUND_DOWN_M};
@@ -18,3 +20,5 @@ pub use plant::{Accelerations, Plant};
 pub use rigid_body::rotor_wrench;
 pub use rocket_flight::{Facade, Impact, Outcome, Shot, fly};
 pub use state::{BodyState, ExternalWrench};
+pub use turbulence::{DrydenScales, MIN_AIRSPEED};
+pub use wind::{TURBULENCE_TICK_US, Wind, WindConfig, WindProfile};

@@ -285,6 +285,7 @@ impl MavlinkVehicle {
 
     fn status_text(&mut self, sysid: u8, severity: Severity, text: &str) {
         let severity = match severity {
+            Severity::Emergency => MavSeverity::MAV_SEVERITY_EMERGENCY,
             Severity::Critical => MavSeverity::MAV_SEVERITY_CRITICAL,
             Severity::Error => MavSeverity::MAV_SEVERITY_ERROR,
             Severity::Warning => MavSeverity::MAV_SEVERITY_WARNING,
@@ -505,7 +506,7 @@ impl MavlinkVehicle {
                     );
                 } else if let Some(sticks) = super::sticks::from_manual_control(m) {
                     v.autopilot_mut().gcs_heard(now);
-                    if let Err(r) = v.autopilot_mut().set_sticks(sticks, now) {
+                    if let Err(r) = v.set_sticks(sticks, now) {
                         self.status_text(sysid, Severity::Warning, &r.0);
                     }
                 }
@@ -521,7 +522,7 @@ impl MavlinkVehicle {
                         ),
                     );
                 } else if let Some(sticks) = self.rc_override.apply(r)
-                    && let Err(r) = v.autopilot_mut().set_sticks(sticks, now)
+                    && let Err(r) = v.set_sticks(sticks, now)
                 {
                     self.status_text(sysid, Severity::Warning, &r.0);
                 }

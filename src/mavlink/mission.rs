@@ -13,7 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::mavlink::dialect::*;
-use crate::sim::SimTime;
+use crate::time::SimTime;
 use crate::vehicle::mission::{Altitude, Place, Plan, Task};
 use crate::vehicle::{GeoPoint, Severity};
 

@@ -1,7 +1,7 @@
 //! Telemetry scheduling per link: which messages, how often, when next. Rates follow
 //! SET_MESSAGE_INTERVAL and ArduPilot's REQUEST_DATA_STREAM groups.
 
-use crate::sim::SimTime;
+use crate::time::SimTime;
 
 pub const HEARTBEAT: u32 = 0;
 pub const SYS_STATUS: u32 = 1;

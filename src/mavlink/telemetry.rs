@@ -52,11 +52,40 @@ pub fn heartbeat(v: &SimVehicle) -> MavMessage {
     })
 }
 
-/// Health bits: every sensor healthy, and the geofence bit set as ArduPilot sets it while no
-/// fence is breached (MAVProxy reports a breach when it is clear).
-fn health_bits() -> MavSysStatusSensor {
+/// Health bits: what the sensors and the estimator say, PREARM_CHECK while arming would pass,
+/// and the geofence bit set as ArduPilot sets it while no fence is breached (MAVProxy reports
+/// a breach when it is clear).
+fn health_bits(v: &SimVehicle) -> MavSysStatusSensor {
     const GEOFENCE: u32 = 1_048_576;
-    sensor_bits() | MavSysStatusSensor::from_bits_retain(GEOFENCE)
+    let h = v.world().sensors().health();
+    let ekf = v.world().estimator_status();
+    let battery = v.battery_monitor().is_some();
+    let mut bits = sensor_bits();
+    for (ok, bit) in [
+        (h.gyro, MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO),
+        (h.accel, MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL),
+        (h.mag, MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_MAG),
+        (
+            h.baro,
+            MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE,
+        ),
+        (h.gps, MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS),
+        (ekf.attitude, MavSysStatusSensor::MAV_SYS_STATUS_AHRS),
+        (
+            ekf.has_position(),
+            MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL,
+        ),
+        (battery, MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY),
+        (
+            v.autopilot().prearm_ok(),
+            MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK,
+        ),
+    ] {
+        if !ok {
+            bits.remove(bit);
+        }
+    }
+    bits | MavSysStatusSensor::from_bits_retain(GEOFENCE)
 }
 
 /// Sensors this vehicle has, all present, enabled and healthy (a simulation has no faults yet).
@@ -209,11 +238,16 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
     Some(match msg_id {
         id::HEARTBEAT => heartbeat(v),
         id::SYS_STATUS => {
-            let b = v.battery();
+            let b = v.battery_monitor().unwrap_or(crate::sim::Battery {
+                consumed_mah: 0.0,
+                current_a: 0.0,
+                voltage_v: 0.0,
+                remaining_pct: 0.0,
+            });
             MavMessage::SYS_STATUS(SYS_STATUS_DATA {
                 onboard_control_sensors_present: sensor_bits(),
                 onboard_control_sensors_enabled: sensor_bits(),
-                onboard_control_sensors_health: health_bits(),
+                onboard_control_sensors_health: health_bits(v),
                 load: 100,
                 voltage_battery: (b.voltage_v * 1000.0) as u16,
                 current_battery: (b.current_a * 100.0).min(32767.0) as i16,
@@ -233,31 +267,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
             time_unix_usec: unix_us + v.time().as_micros(),
             time_boot_ms: t,
         }),
-        id::GPS_RAW_INT => {
-            let speed = e.velocity.xy().norm();
-            MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
-                time_usec: v.time().as_micros(),
-                lat: e7(geo.lat_deg),
-                lon: e7(geo.lon_deg),
-                alt: (geo.alt_m * 1000.0).round() as i32,
-                eph: 121,
-                epv: 200,
-                vel: (speed * 100.0).round() as u16,
-                cog: if speed > 0.2 {
-                    cdeg_heading(e.velocity.y.atan2(e.velocity.x))
-                } else {
-                    0
-                },
-                fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
-                satellites_visible: 12,
-                alt_ellipsoid: (geo.alt_m * 1000.0).round() as i32,
-                h_acc: 300,
-                v_acc: 500,
-                vel_acc: 100,
-                hdg_acc: 0,
-                yaw: 0,
-            })
-        }
+        id::GPS_RAW_INT => gps_raw_int(v),
         id::ATTITUDE => MavMessage::ATTITUDE(ATTITUDE_DATA {
             time_boot_ms: t,
             roll: roll as f32,
@@ -322,7 +332,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
             })
         }
         id::VFR_HUD => {
-            let air = e.velocity - v.config().environment.wind_ned;
+            let air = e.velocity - v.world().wind().velocity_ned();
             let thrust_max = 4.0
                 * v.config().airframe.thrust_coefficient
                 * v.config().airframe.omega_max.powi(2);
@@ -396,7 +406,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
             })
         }
         id::BATTERY_STATUS => {
-            let b = v.battery();
+            let b = v.battery_monitor()?;
             let mut voltages = [u16::MAX; 10];
             voltages[0] = (b.voltage_v * 1000.0) as u16;
             MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
@@ -449,7 +459,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
         }
         id::AUTOPILOT_VERSION => autopilot_version(v),
         id::PROTOCOL_VERSION => protocol_version(),
-        id::EKF_STATUS_REPORT => ekf_status_report(),
+        id::EKF_STATUS_REPORT => ekf_status_report(v),
         id::AHRS => MavMessage::AHRS(AHRS_DATA {
             // Gyro drift estimates, accelerometer weight, renormalisation: a healthy DCM.
             omegaIx: 0.0,
@@ -487,7 +497,7 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
         id::NAV_CONTROLLER_OUTPUT => nav_controller_output(v),
         id::WIND => {
             // The direction the wind comes from, degrees (ArduPilot's convention).
-            let w = v.config().environment.wind_ned;
+            let w = v.world().wind().velocity_ned();
             let speed = w.xy().norm();
             let from = if speed > 0.0 {
                 (-w.y).atan2(-w.x).to_degrees().rem_euclid(360.0)
@@ -504,54 +514,93 @@ pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
     })
 }
 
-/// The flags and test ratios of a healthy EKF3 with a GPS fix (the estimate is the truth
-/// until the vehicle has sensors and an estimator of its own): 0x33F, ratios well below 0.5.
-fn ekf_status_report() -> MavMessage {
-    let flags = EkfStatusFlags::EKF_ATTITUDE
-        | EkfStatusFlags::EKF_VELOCITY_HORIZ
-        | EkfStatusFlags::EKF_VELOCITY_VERT
-        | EkfStatusFlags::EKF_POS_HORIZ_REL
-        | EkfStatusFlags::EKF_POS_HORIZ_ABS
-        | EkfStatusFlags::EKF_POS_VERT_ABS
-        | EkfStatusFlags::EKF_PRED_POS_HORIZ_REL
-        | EkfStatusFlags::EKF_PRED_POS_HORIZ_ABS;
+/// The receiver's last fix (not the estimate), or NO_FIX without one.
+fn gps_raw_int(v: &SimVehicle) -> MavMessage {
+    let sensors = v.world().sensors();
+    let fix = sensors.last_fix().filter(|_| sensors.health().gps);
+    let Some(f) = fix else {
+        return MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+            time_usec: v.time().as_micros(),
+            fix_type: GpsFixType::GPS_FIX_TYPE_NO_FIX,
+            eph: u16::MAX,
+            epv: u16::MAX,
+            vel: u16::MAX,
+            cog: u16::MAX,
+            ..Default::default()
+        });
+    };
+    let geo = v.autopilot().frame().to_geo(&f.position);
+    let speed = f.velocity.xy().norm();
+    MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+        time_usec: f.measured_at.as_micros(),
+        lat: e7(geo.lat_deg),
+        lon: e7(geo.lon_deg),
+        alt: (geo.alt_m * 1000.0).round() as i32,
+        eph: 121,
+        epv: 200,
+        vel: (speed * 100.0).round() as u16,
+        cog: if speed > 0.2 {
+            cdeg_heading(f.velocity.y.atan2(f.velocity.x))
+        } else {
+            0
+        },
+        fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+        satellites_visible: f.satellites,
+        alt_ellipsoid: (geo.alt_m * 1000.0).round() as i32,
+        h_acc: (f.h_acc * 1000.0).round() as u32,
+        v_acc: (f.v_acc * 1000.0).round() as u32,
+        vel_acc: 100,
+        hdg_acc: 0,
+        yaw: 0,
+    })
+}
+
+/// The estimator's flags and test ratios, in EKF3's terms.
+fn ekf_status_report(v: &SimVehicle) -> MavMessage {
+    let e = v.world().estimator_status();
+    let mut flags = EkfStatusFlags::empty();
+    for (on, flag) in [
+        (e.attitude, EkfStatusFlags::EKF_ATTITUDE),
+        (e.velocity_horiz, EkfStatusFlags::EKF_VELOCITY_HORIZ),
+        (e.velocity_vert, EkfStatusFlags::EKF_VELOCITY_VERT),
+        (e.pos_horiz_rel, EkfStatusFlags::EKF_POS_HORIZ_REL),
+        (e.pos_horiz_abs, EkfStatusFlags::EKF_POS_HORIZ_ABS),
+        (e.pos_vert_abs, EkfStatusFlags::EKF_POS_VERT_ABS),
+        (e.const_pos_mode, EkfStatusFlags::EKF_CONST_POS_MODE),
+        (e.pred_pos_horiz_rel, EkfStatusFlags::EKF_PRED_POS_HORIZ_REL),
+        (e.pred_pos_horiz_abs, EkfStatusFlags::EKF_PRED_POS_HORIZ_ABS),
+        (e.uninitialized, EkfStatusFlags::EKF_UNINITIALIZED),
+        (e.gps_glitching, EkfStatusFlags::EKF_GPS_GLITCHING),
+    ] {
+        if on {
+            flags |= flag;
+        }
+    }
     MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA {
         flags,
-        velocity_variance: 0.02,
-        pos_horiz_variance: 0.01,
-        pos_vert_variance: 0.02,
-        compass_variance: 0.01,
+        velocity_variance: e.velocity_ratio as f32,
+        pos_horiz_variance: e.pos_horiz_ratio as f32,
+        pos_vert_variance: e.pos_vert_ratio as f32,
+        compass_variance: e.compass_ratio as f32,
         terrain_alt_variance: 0.0,
         airspeed_variance: 0.0,
     })
 }
 
 /// The true state, as ArduPilot SITL's SIMSTATE carries it: attitude, body accelerations (what
-/// an accelerometer reads: thrust and drag over mass, gravity excluded) and rates.
+/// a perfect accelerometer reads: −g up at rest, thrust and drag over mass in flight) and rates.
 fn simstate(v: &SimVehicle) -> MavMessage {
     let s = v.world().plant().state();
-    let af = v.world().plant().airframe();
     let (roll, pitch, yaw) = s.attitude.euler_angles();
     let geo = v.autopilot().frame().to_geo(&s.position);
-    let thrust: f64 = s
-        .rotor_speed
-        .iter()
-        .map(|w| af.thrust_coefficient * w * w)
-        .sum();
-    let on_ground = v.is_landed() && !v.world().is_armed();
-    // Resting on the ground the floor carries the weight: the accelerometer reads −g.
-    let zacc = if on_ground {
-        -v.config().environment.gravity
-    } else {
-        -thrust / af.mass
-    };
+    let f = v.world().specific_force();
     MavMessage::SIMSTATE(SIMSTATE_DATA {
         roll: roll as f32,
         pitch: pitch as f32,
         yaw: yaw as f32,
-        xacc: 0.0,
-        yacc: 0.0,
-        zacc: zacc as f32,
+        xacc: f.x as f32,
+        yacc: f.y as f32,
+        zacc: f.z as f32,
         xgyro: s.rate.x as f32,
         ygyro: s.rate.y as f32,
         zgyro: s.rate.z as f32,

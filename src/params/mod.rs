@@ -7,9 +7,9 @@ mod set;
 mod vehicle;
 
 pub use error::ParamError;
-pub use registry::{PARAMS, ParamDef, index_of, index_of_mav_name};
+pub use registry::{LINKED, PARAMS, ParamDef, index_of, index_of_mav_name, linked};
 pub use set::{ParamSet, format_number};
 pub use vehicle::{
-    AutopilotConfig, BatteryConfig, FailsafeAction, FailsafeConfig, FenceConfig, LandingConfig,
-    LauncherConfig, PilotConfig, RocketConfig, SimConfig, VehicleConfig,
+    AutopilotConfig, BatteryConfig, EkfFailsafeAction, FailsafeAction, FailsafeConfig, FenceConfig,
+    LandingConfig, LauncherConfig, PilotConfig, RocketConfig, SimConfig, SimFaults, VehicleConfig,
 };

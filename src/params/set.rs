@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::ParamError;
-use super::registry::{PARAMS, ParamDef, index_of};
+use super::registry::{LINKED, PARAMS, ParamDef, index_of, linked};
 
 /// One value per registry entry, with the file it came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +36,36 @@ impl ParamSet {
             origin: Vec::new(),
             files: paths,
         };
+        // A renamed parameter's two names agree: the later file wins; one file may not set
+        // them to different values.
+        for &(old, new, inverted) in LINKED {
+            let (Some(io), Some(inew)) = (index_of(old), index_of(new)) else {
+                continue;
+            };
+            let (Some((vo, fo)), Some((vn, fnew))) = (values[io], values[inew]) else {
+                continue;
+            };
+            let from_old = if inverted { 1.0 - vo } else { vo };
+            if from_old.to_bits() == vn.to_bits() {
+                continue;
+            }
+            if fo > fnew {
+                values[inew] = Some((from_old, fo));
+            } else if fnew > fo {
+                values[io] = Some((if inverted { 1.0 - vn } else { vn }, fnew));
+            } else {
+                return Err(ParamError::Invalid {
+                    file: out.files[fo].clone(),
+                    key: old.to_string(),
+                    value: format_number(vo),
+                    reason: format!(
+                        "disagrees with `{new}` = {} (the same parameter under its ArduPilot 4.6 name{})",
+                        format_number(vn),
+                        if inverted { ", inverted" } else { "" }
+                    ),
+                });
+            }
+        }
         for (def, v) in PARAMS.iter().zip(values) {
             let (value, origin) = v.ok_or_else(|| ParamError::MissingKey {
                 file: base.clone(),
@@ -77,6 +107,10 @@ impl ParamSet {
         };
         self.values[index] = value;
         self.origin[index] = file;
+        if let Some((other, v)) = linked(index, value) {
+            self.values[other] = v;
+            self.origin[other] = file;
+        }
         Ok(())
     }
 

@@ -6,8 +6,10 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::ParamError;
 use super::set::ParamSet;
 use crate::control::{ControllerConfig, Gains, Limits};
-use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket};
+use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket, WindConfig, WindProfile};
+use crate::estimator::EstimatorConfig;
 use crate::frames::frd_from_paper_body;
+use crate::sensors::{BaroConfig, GpsConfig, ImuConfig, MagConfig, SensorConfig};
 
 /// Simulation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,6 +86,39 @@ pub struct FailsafeConfig {
     pub batt_crt_volt: f64,
     pub batt_crt_mah: f64,
     pub batt_crt_action: FailsafeAction,
+    /// FS_EKF_ACTION (None: off is not an ArduCopter value; 1 LAND, 2 ALT_HOLD, 3 LAND always).
+    pub ekf_action: EkfFailsafeAction,
+    /// FS_EKF_THRESH.
+    pub ekf_thresh: f64,
+    /// FS_CRASH_CHECK.
+    pub crash_check: bool,
+}
+
+/// FS_EKF_ACTION.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EkfFailsafeAction {
+    /// LAND, in modes that need a position.
+    Land,
+    /// ALT_HOLD, in modes that need a position.
+    AltHold,
+    /// LAND, whatever the mode.
+    LandAlways,
+}
+
+/// Faults set by `SIM_*` parameters (the other front door is MAV_CMD_INJECT_FAILURE).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimFaults {
+    /// SIM_ENGINE_FAIL: ArduCopter outputs (bit 0 = output 1) scaled by `engine_mul`.
+    pub engine_fail: u8,
+    pub engine_mul: f64,
+    /// SIM_BATT_VOLTAGE: what the battery monitor reads, V (None: the model's voltage).
+    pub battery_voltage: Option<f64>,
+    /// SIM_RC_FAIL: 0 ok, 1 no pulses, 2 neutral with throttle low.
+    pub rc_fail: u8,
+    /// SIM_SHOVE_X/Y/Z, body FRD, m/s².
+    pub shove: Vector3<f64>,
+    /// SIM_SHOVE_TIME, s.
+    pub shove_time: f64,
 }
 
 /// The geofence: a cylinder around home.
@@ -169,6 +204,10 @@ pub struct VehicleConfig {
     pub pilot: PilotConfig,
     pub failsafe: FailsafeConfig,
     pub fence: FenceConfig,
+    pub wind: WindConfig,
+    pub sensors: SensorConfig,
+    pub estimator: EstimatorConfig,
+    pub faults: SimFaults,
 }
 
 impl VehicleConfig {
@@ -190,11 +229,47 @@ impl VehicleConfig {
         };
         let environment = Environment {
             gravity: p.get("environment.gravity_mps2"),
-            wind_ned: Vector3::new(
-                p.get("environment.wind_north_mps"),
-                p.get("environment.wind_east_mps"),
-                p.get("environment.wind_down_mps"),
+            wind_ned: Vector3::zeros(),
+        };
+        let wind = WindConfig {
+            speed: p.get("wind.speed_mps"),
+            from_direction: p.get("wind.from_deg").to_radians(),
+            vertical_angle: p.get("wind.vertical_deg").to_radians(),
+            turbulence: p.get("wind.turbulence_mps"),
+            time_constant: p.get("wind.time_constant_s"),
+            profile: WindProfile::from_ardupilot(whole(p, "wind.profile")? as f64)
+                .ok_or_else(|| p.invalid("wind.profile", "must be 0, 1 or 2"))?,
+            profile_alt: p.get("wind.profile_alt_m"),
+            profile_coef: p.get("wind.profile_coef"),
+            seed: whole(p, "sensors.seed")? as u64,
+        };
+        let sensors = sensor_config(p)?;
+        let estimator = EstimatorConfig {
+            use_truth: match whole(p, "sensors.ekf_type")? {
+                3 => false,
+                10 => true,
+                _ => {
+                    return Err(p.invalid(
+                        "sensors.ekf_type",
+                        "must be 3 (the estimate) or 10 (the true state)",
+                    ));
+                }
+            },
+            gravity: environment.gravity,
+        };
+        let engine_fail = whole(p, "faults.engine_fail")? as u8;
+        let volts = p.get("faults.batt_voltage_v");
+        let faults = SimFaults {
+            engine_fail,
+            engine_mul: p.get("faults.engine_mul"),
+            battery_voltage: (volts > 0.0).then_some(volts),
+            rc_fail: whole(p, "faults.rc_fail")? as u8,
+            shove: Vector3::new(
+                p.get("faults.shove_x_mps2"),
+                p.get("faults.shove_y_mps2"),
+                p.get("faults.shove_z_mps2"),
             ),
+            shove_time: whole(p, "faults.shove_time_ms")? as f64 * 1e-3,
         };
 
         let rate = p.get("sim.physics_rate_hz");
@@ -343,6 +418,13 @@ impl VehicleConfig {
             batt_crt_volt: p.get("failsafe.batt_crt_volt"),
             batt_crt_mah: p.get("failsafe.batt_crt_mah"),
             batt_crt_action: battery_action(p, "failsafe.batt_crt_action")?,
+            ekf_action: match whole(p, "failsafe.ekf_action")? {
+                1 => EkfFailsafeAction::Land,
+                2 => EkfFailsafeAction::AltHold,
+                _ => EkfFailsafeAction::LandAlways,
+            },
+            ekf_thresh: p.get("failsafe.ekf_thresh"),
+            crash_check: whole(p, "failsafe.crash_check")? == 1,
         };
         let kind = whole(p, "fence.kind")? as u32;
         let fence = FenceConfig {
@@ -442,6 +524,10 @@ impl VehicleConfig {
             sim,
             control,
             landing,
+            wind,
+            sensors,
+            estimator,
+            faults,
         })
     }
 
@@ -452,6 +538,52 @@ impl VehicleConfig {
 }
 
 /// A parameter that must be a whole number (an enumeration or a bit mask).
+/// The sensors' `SIM_*` values. Where ArduPilot 4.6 renamed a parameter (SIM_GPS_* to
+/// SIM_GPS1_*) both names exist and `ParamSet` keeps them equal; the new one is read here.
+fn sensor_config(p: &ParamSet) -> Result<SensorConfig, ParamError> {
+    let flag = |key: &str| -> Result<bool, ParamError> { Ok(whole(p, key)? == 1) };
+    Ok(SensorConfig {
+        gps: GpsConfig {
+            enabled: flag("sensors.gps1_enable")?,
+            rate_hz: p.get("sensors.gps1_hz"),
+            lag_s: p.get("sensors.gps1_lag_ms") * 1e-3,
+            noise_m: p.get("sensors.gps1_noise_m"),
+            satellites: whole(p, "sensors.gps1_numsats")? as u8,
+            glitch_lat_deg: p.get("sensors.gps1_glitch_x_deg"),
+            glitch_lon_deg: p.get("sensors.gps1_glitch_y_deg"),
+            glitch_alt_m: p.get("sensors.gps1_glitch_z_m"),
+            cos_lat: 1.0,
+        },
+        baro: BaroConfig {
+            enabled: !flag("sensors.baro_disable")?,
+            noise_m: p.get("sensors.baro_noise_m"),
+            drift_mps: p.get("sensors.baro_drift_mps"),
+            glitch_m: p.get("sensors.baro_glitch_m"),
+        },
+        imu: ImuConfig {
+            gyro_noise: p.get("sensors.gyr1_noise_dps").to_radians(),
+            accel_noise: p.get("sensors.acc1_noise_mps2"),
+            gyro_bias: Vector3::new(
+                p.get("sensors.gyr1_bias_x_radps"),
+                p.get("sensors.gyr1_bias_y_radps"),
+                p.get("sensors.gyr1_bias_z_radps"),
+            ),
+            accel_bias: Vector3::new(
+                p.get("sensors.acc1_bias_x_mps2"),
+                p.get("sensors.acc1_bias_y_mps2"),
+                p.get("sensors.acc1_bias_z_mps2"),
+            ),
+            accel_failed: flag("sensors.accel1_fail")?,
+            thr_min: p.get("sensors.ins_thr_min"),
+        },
+        mag: MagConfig {
+            noise_mgauss: p.get("sensors.mag_noise_mgauss"),
+            failed: flag("sensors.mag1_fail")?,
+        },
+        seed: whole(p, "sensors.seed")? as u64,
+    })
+}
+
 fn whole(p: &ParamSet, key: &str) -> Result<i64, ParamError> {
     let v = p.get(key);
     if v.fract() != 0.0 {

@@ -6,13 +6,15 @@ use std::path::PathBuf;
 
 use nalgebra::Vector3;
 
-use super::clock::SimTime;
 use super::world::World;
 use crate::control::Estimate;
 use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
+use crate::faults::{InjectedFaults, SensorFault};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
+use crate::time::SimTime;
 use crate::vehicle::{
-    Action, Autopilot, BatteryReading, GeoPoint, MotorTest, Refusal, Severity, TestThrottle,
+    Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, MotorTest, Refusal,
+    Severity, Sticks, TestThrottle,
 };
 
 /// Air density for the battery's induced-power estimate, kg/m³.
@@ -22,6 +24,16 @@ const ROTOR_RADIUS: f64 = 0.19;
 
 /// The parameter that loads the launcher's magazine (LNCH_ROUNDS).
 const ROUNDS_KEY: &str = "launcher.rounds";
+/// Setting SIM_SHOVE_TIME starts a shove; it returns to 0 when the shove is over.
+const SHOVE_TIME_KEY: &str = "faults.shove_time_ms";
+/// What an injected WRONG battery fault makes the monitor read, as a fraction of the truth.
+const WRONG_BATTERY_FACTOR: f64 = 0.7;
+
+/// The configuration with what depends on where home is (metres per degree of longitude).
+fn located(mut config: VehicleConfig, origin: GeoPoint) -> VehicleConfig {
+    config.sensors.gps.cos_lat = origin.lat_deg.to_radians().cos();
+    config
+}
 
 /// Battery state (a simple coulomb counter).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +63,8 @@ pub struct SimVehicle {
     facade: Option<Facade>,
     last_impact: Option<Impact>,
     motor_test: Option<MotorTest>,
+    /// A SIM_SHOVE was started and SIM_SHOVE_TIME is to return to 0 when it ends.
+    shove_started: bool,
 }
 
 impl SimVehicle {
@@ -70,7 +84,7 @@ impl SimVehicle {
             all.push(f.clone());
         }
         let params = ParamSet::load(&all)?;
-        let config = VehicleConfig::from_params(&params)?;
+        let config = located(VehicleConfig::from_params(&params)?, origin);
         let world = World::new(config, BodyState::at_rest(Vector3::zeros(), heading));
         let autopilot = Autopilot::new(&config, origin, heading);
         let battery = Battery {
@@ -94,6 +108,7 @@ impl SimVehicle {
             facade: None,
             last_impact: None,
             motor_test: None,
+            shove_started: false,
         })
     }
 
@@ -161,6 +176,12 @@ impl SimVehicle {
             ParamError::Invalid { key, reason, .. } => format!("{key}: {reason}"),
             other => other.to_string(),
         })?;
+        let config = located(config, self.origin);
+        if PARAMS[index].key == SHOVE_TIME_KEY && value > 0.0 {
+            self.world
+                .shove(config.faults.shove, config.faults.shove_time);
+            self.shove_started = true;
+        }
         self.params = next;
         self.config = config;
         if reload {
@@ -305,17 +326,104 @@ impl SimVehicle {
         self.world.set_speed_xy(speed);
     }
 
+    /// The battery as its monitor reads it: SIM_BATT_VOLTAGE, an injected fault, or the model.
+    /// None when the monitor is off (MAV_CMD_INJECT_FAILURE BATTERY OFF).
+    pub fn battery_monitor(&self) -> Option<Battery> {
+        let mut b = self.battery;
+        if let Some(v) = self.config.faults.battery_voltage {
+            b.voltage_v = v;
+        }
+        match self.world.injected_faults().battery {
+            SensorFault::Off => return None,
+            SensorFault::Wrong => {
+                b.voltage_v *= WRONG_BATTERY_FACTOR;
+                b.remaining_pct *= WRONG_BATTERY_FACTOR;
+            }
+            _ => {}
+        }
+        Some(b)
+    }
+
+    /// Faults injected with MAV_CMD_INJECT_FAILURE.
+    pub fn injected_faults(&self) -> InjectedFaults {
+        *self.world.injected_faults()
+    }
+
+    /// MAV_CMD_INJECT_FAILURE: takes effect at once.
+    pub fn set_injected_faults(&mut self, faults: InjectedFaults) {
+        self.world.set_injected_faults(faults);
+    }
+
+    /// Sticks from the ground station, through the simulated radio (SIM_RC_FAIL).
+    pub fn set_sticks(&mut self, sticks: Sticks, now: SimTime) -> Result<(), Refusal> {
+        match self.config.faults.rc_fail {
+            1 => Ok(()), // no pulses: the sticks never arrive
+            2 => self.autopilot.set_sticks(
+                Sticks {
+                    throttle: 0.0,
+                    ..Sticks::CENTRED
+                },
+                now,
+            ),
+            _ => self.autopilot.set_sticks(sticks, now),
+        }
+    }
+
+    /// What the autopilot is told of its sensors and estimator.
+    fn health(&self) -> Health {
+        let fix = self.world.sensors().last_fix();
+        Health {
+            ekf: *self.world.estimator_status(),
+            gps_3d_fix: self.world.sensors().health().gps,
+            satellites: fix.map_or(0, |f| f.satellites),
+        }
+    }
+
+    /// What the crash and thrust-loss checks read, from the controller's last output.
+    fn flight_sample(&self) -> Option<FlightSample> {
+        let out = self.world.control_output()?;
+        let e = self.world.estimate();
+        let wmax = self.config.airframe.omega_max;
+        let (rotor, fastest) = out
+            .rotor_speed
+            .iter()
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |best, (i, w)| if *w > best.1 { (i, *w) } else { best },
+            );
+        let target_tilt = (out.attitude_target * Vector3::z())
+            .z
+            .clamp(-1.0, 1.0)
+            .acos();
+        let gravity = Vector3::new(0.0, 0.0, self.config.environment.gravity);
+        // ArduCopter's attitude error here is the thrust vector's: between the body z axes.
+        let z_target = out.attitude_target * Vector3::z();
+        let z_now = e.attitude * Vector3::z();
+        Some(FlightSample {
+            attitude_error: z_target.angle(&z_now),
+            target_tilt,
+            acceleration: e.attitude * self.world.specific_force() + gravity,
+            saturated_rotor: (fastest >= 0.999 * wmax).then_some(rotor),
+            climb_down: e.velocity.z,
+        })
+    }
+
     /// One physics step with the autopilot in the loop.
     pub fn step(&mut self) {
         let estimate = self.world.estimate();
         let landed = self.world.is_landed();
-        let reading = BatteryReading {
-            voltage: self.battery.voltage_v,
-            consumed_mah: self.battery.consumed_mah,
-            capacity_mah: self.config.battery.capacity_mah,
-        };
-        self.autopilot
-            .battery_reading(self.world.time(), reading, &estimate, landed);
+        let health = self.health();
+        self.autopilot.set_health(health);
+        if let Some(b) = self.battery_monitor() {
+            let reading = BatteryReading {
+                voltage: b.voltage_v,
+                consumed_mah: b.consumed_mah,
+                capacity_mah: self.config.battery.capacity_mah,
+            };
+            self.autopilot
+                .battery_reading(self.world.time(), reading, &estimate, landed);
+        }
         let setpoint = self.autopilot.update(self.world.time(), &estimate, landed);
         self.world.set_setpoint(setpoint);
         for action in self.autopilot.take_actions() {
@@ -348,6 +456,17 @@ impl SimVehicle {
         }
         self.world.step();
         self.drain_battery();
+        if let Some(sample) = self.flight_sample() {
+            let dt = self.config.sim.step_us as f64 * 1e-6;
+            let (now, landed) = (self.world.time(), self.world.is_landed());
+            self.autopilot.flight_checks(now, &sample, landed, dt);
+        }
+        if self.shove_started && !self.world.shoving() {
+            self.shove_started = false;
+            if let Some(i) = crate::params::index_of(SHOVE_TIME_KEY) {
+                let _ = self.set_param(i, 0.0);
+            }
+        }
     }
 
     fn drain_battery(&mut self) {

@@ -1,15 +1,21 @@
-//! One simulated vehicle: plant, controller and land detector advanced together on the
-//! simulated clock. Perfect state estimation (the estimate is the plant's state).
+//! One simulated vehicle: plant, wind, sensors, estimator, controller and land detector
+//! advanced together on the simulated clock. The controller flies on the estimate (the true
+//! state only with AHRS_EKF_TYPE 10); faults from `SIM_*` parameters and injected ones act here.
 
 use nalgebra::Vector4;
 
-use super::clock::SimTime;
 use crate::control::{ControlOutput, Estimate, FlightController, Setpoint, YawTarget};
+use crate::dynamics::Wind;
 use crate::dynamics::{
     BodyState, ExternalWrench, LaunchPulse, Plant, Rocket, Separation, SeparationError, Shot,
     separate,
 };
+use crate::estimator::{Estimator, EstimatorStatus};
+use crate::faults::InjectedFaults;
+use crate::frames::arducopter_output_of_rotor;
 use crate::params::VehicleConfig;
+use crate::sensors::{Sensors, Truth};
+use crate::time::SimTime;
 use crate::vehicle::LandDetector;
 
 #[derive(Clone, Debug)]
@@ -29,6 +35,14 @@ pub struct World {
     cg_shift: nalgebra::Vector3<f64>,
     /// Rotor speeds a motor test commands while disarmed, rad/s.
     motor_test: Option<Vector4<f64>>,
+    wind: Wind,
+    sensors: Sensors,
+    estimator: Estimator,
+    injected: InjectedFaults,
+    /// A SIM_SHOVE in progress: its acceleration (body FRD, m/s²) and when it ends.
+    shove: Option<(nalgebra::Vector3<f64>, SimTime)>,
+    /// The specific force of the last step, body FRD (what a perfect accelerometer read).
+    specific_force: nalgebra::Vector3<f64>,
 }
 
 impl World {
@@ -39,8 +53,21 @@ impl World {
             velocity: nalgebra::Vector3::zeros(),
             yaw: YawTarget::Heading(initial.attitude.euler_angles().2),
         };
+        let truth = Estimate {
+            position: initial.position,
+            velocity: initial.velocity,
+            attitude: initial.attitude,
+            rate: initial.rate,
+        };
         Self {
             plant: Plant::new(config.airframe, config.environment, initial),
+            wind: Wind::new(config.wind),
+            sensors: Sensors::new(config.sensors),
+            estimator: Estimator::new(config.estimator, &truth),
+            injected: InjectedFaults::default(),
+            shove: None,
+            specific_force: initial.attitude.inverse()
+                * nalgebra::Vector3::new(0.0, 0.0, -config.environment.gravity),
             controller: FlightController::new(config.control),
             land_detector: LandDetector::landed(),
             time: SimTime::ZERO,
@@ -115,7 +142,59 @@ impl World {
     pub fn apply_config(&mut self, config: VehicleConfig) {
         self.plant.set_model(config.airframe, config.environment);
         self.controller.set_config(config.control);
+        self.wind.set_config(config.wind);
+        self.sensors.set_config(config.sensors);
+        self.estimator.set_config(config.estimator);
         self.config = config;
+    }
+
+    /// Starts a SIM_SHOVE: `accel` (body FRD, m/s²) for `seconds` from now.
+    pub fn shove(&mut self, accel: nalgebra::Vector3<f64>, seconds: f64) {
+        let us = (seconds.max(0.0) * 1e6) as u64;
+        self.shove = (us > 0).then(|| (accel, self.time.after_micros(us)));
+    }
+
+    /// Whether a shove is acting.
+    pub fn shoving(&self) -> bool {
+        self.shove.is_some()
+    }
+
+    /// Faults injected with MAV_CMD_INJECT_FAILURE.
+    pub fn injected_faults(&self) -> &InjectedFaults {
+        &self.injected
+    }
+
+    pub fn set_injected_faults(&mut self, faults: InjectedFaults) {
+        self.injected = faults;
+    }
+
+    pub fn wind(&self) -> &Wind {
+        &self.wind
+    }
+
+    pub fn sensors(&self) -> &Sensors {
+        &self.sensors
+    }
+
+    pub fn estimator_status(&self) -> &EstimatorStatus {
+        self.estimator.status()
+    }
+
+    /// The true state (SIMSTATE, the flight log), as the controller would see it with a
+    /// perfect estimator.
+    pub fn truth(&self) -> Estimate {
+        let s = self.plant.state();
+        Estimate {
+            position: s.position,
+            velocity: s.velocity,
+            attitude: s.attitude,
+            rate: s.rate,
+        }
+    }
+
+    /// What an accelerometer without noise or bias reads, body FRD, m/s².
+    pub fn specific_force(&self) -> nalgebra::Vector3<f64> {
+        self.specific_force
     }
 
     /// Limits the horizontal speed below the configured one (DO_CHANGE_SPEED), m/s.
@@ -129,15 +208,28 @@ impl World {
         self.setpoint = setpoint;
     }
 
-    /// The controller's view of the vehicle.
+    /// The controller's view of the vehicle: the estimator's.
     pub fn estimate(&self) -> Estimate {
-        let s = self.plant.state();
-        Estimate {
-            position: s.position,
-            velocity: s.velocity,
-            attitude: s.attitude,
-            rate: s.rate,
+        self.estimator.estimate()
+    }
+
+    /// Thrust factors per rotor (paper order) from SIM_ENGINE_FAIL/MUL and injected motor
+    /// failures: a rotor's speed is scaled by the square root, so its thrust by the factor.
+    fn motor_factors(&self) -> Option<Vector4<f64>> {
+        let f = &self.config.faults;
+        if f.engine_fail == 0 && self.injected.motors_off == 0 {
+            return None;
         }
+        Some(Vector4::from_fn(|r, _| {
+            let bit = 1u8 << (arducopter_output_of_rotor(r) - 1);
+            if self.injected.motors_off & bit != 0 {
+                0.0
+            } else if f.engine_fail & bit != 0 {
+                f.engine_mul.clamp(0.0, 1.0).sqrt()
+            } else {
+                1.0
+            }
+        }))
     }
 
     /// One physics step: controller (if armed) at the start of the step, then RK4 over it.
@@ -157,15 +249,37 @@ impl World {
         } else {
             self.motor_test.unwrap_or_else(Vector4::zeros)
         };
+        let command = match self.motor_factors() {
+            Some(k) => command.component_mul(&k),
+            None => command,
+        };
+        let height = (-self.plant.state().position.z).max(0.0);
+        self.wind.advance(self.time, height);
+        self.plant.set_wind(self.wind.velocity_ned());
+        let shove = match self.shove {
+            Some((accel, end)) if end > self.time => ExternalWrench {
+                force_frd: accel * self.plant.airframe().mass,
+                torque_frd: nalgebra::Vector3::zeros(),
+            },
+            _ => {
+                self.shove = None;
+                ExternalWrench::default()
+            }
+        };
+        let velocity_before = self.plant.state().velocity;
         // The step is split where the launch pulse ends, so that its effect does not depend
         // on the step length (the pulse is a discontinuity).
         let mut remaining = dt_us;
         while remaining > 0 {
-            let (wrench, chunk) = match self.pulse {
+            let (pulse, chunk) = match self.pulse {
                 Some((w, end)) if end > self.time => {
                     (w, remaining.min(end.micros_since(self.time)))
                 }
                 _ => (ExternalWrench::default(), remaining),
+            };
+            let wrench = ExternalWrench {
+                force_frd: pulse.force_frd + shove.force_frd,
+                torque_frd: pulse.torque_frd + shove.torque_frd,
             };
             self.plant.step(chunk as f64 * 1e-6, &command, &wrench);
             self.time = self.time.after_micros(chunk);
@@ -174,6 +288,30 @@ impl World {
                 self.pulse = None;
             }
         }
+        self.sense(velocity_before, dt);
+    }
+
+    /// The sensors sample the step's outcome; the estimator fuses what they read.
+    fn sense(&mut self, velocity_before: nalgebra::Vector3<f64>, dt: f64) {
+        let s = *self.plant.state();
+        // The step's mean acceleration is what an IMU integrates; less gravity, in the body.
+        let gravity = nalgebra::Vector3::new(0.0, 0.0, self.config.environment.gravity);
+        let accel = (s.velocity - velocity_before) / dt;
+        self.specific_force = s.attitude.inverse() * (accel - gravity);
+        let truth = Truth {
+            position: s.position,
+            velocity: s.velocity,
+            attitude: s.attitude,
+            rate: s.rate,
+            specific_force: self.specific_force,
+        };
+        let motors = s.rotor_speed.max() / self.config.airframe.omega_max;
+        let readings = self
+            .sensors
+            .sample(self.time, &truth, motors, &self.injected);
+        let truth_estimate = self.truth();
+        self.estimator
+            .update(self.time, dt, &readings, &truth_estimate);
     }
 
     /// Fires `rocket`: the separation takes effect now (mass, centre of gravity, inertia,

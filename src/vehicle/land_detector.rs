@@ -2,7 +2,7 @@
 //! its own thrust demand (as ArduCopter's land detector does), never the plant's contact state.
 
 use crate::control::Estimate;
-use crate::sim::SimTime;
+use crate::time::SimTime;
 
 /// The vehicle must look landed for this long before it is declared landed, µs.
 const SETTLE_US: u64 = 1_000_000;

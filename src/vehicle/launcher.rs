@@ -5,7 +5,7 @@
 use super::autopilot::Refusal;
 use crate::control::Estimate;
 use crate::params::LauncherConfig;
-use crate::sim::SimTime;
+use crate::time::SimTime;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Launcher {

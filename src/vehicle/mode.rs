@@ -43,6 +43,18 @@ impl FlightMode {
         !matches!(self, FlightMode::Stabilize | FlightMode::AltHold)
     }
 
+    /// Whether the mode needs a horizontal position estimate (ArduCopter's requires_GPS).
+    pub fn requires_position(self) -> bool {
+        matches!(
+            self,
+            FlightMode::Guided
+                | FlightMode::Loiter
+                | FlightMode::Auto
+                | FlightMode::Rtl
+                | FlightMode::Brake
+        )
+    }
+
     /// Whether the vehicle may be armed in this mode (ArduCopter refuses RTL, LAND and AUTO).
     pub fn armable(self) -> bool {
         !matches!(self, FlightMode::Rtl | FlightMode::Land | FlightMode::Auto)

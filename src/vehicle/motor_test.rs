@@ -7,7 +7,7 @@
 
 use super::autopilot::Refusal;
 use crate::frames::{ARDUCOPTER_TEST_SEQUENCE, rotor_of_arducopter_output};
-use crate::sim::SimTime;
+use crate::time::SimTime;
 
 /// ArduCopter's longest test (MOTOR_TEST_TIMEOUT_SEC), s.
 pub const MAX_SECONDS: f64 = 600.0;

@@ -30,16 +30,26 @@ pub fn params_file() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params/firedrone.toml")
 }
 
+/// The paper's world: no drag, the controller on the true state. The protocol and autopilot
+/// tests fly in it so that their numbers are exact; `Gcs::real_world` has sensors and wind.
+pub fn paper_exact_file() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params/paper-exact.toml")
+}
+
 impl Gcs {
     pub fn new() -> Self {
+        Self::with_files(vec![params_file(), paper_exact_file()])
+    }
+
+    /// The default world: body drag, sensors with ArduPilot's noise, the estimator.
+    pub fn real_world() -> Self {
+        Self::with_files(vec![params_file()])
+    }
+
+    pub fn with_files(files: Vec<PathBuf>) -> Self {
         let state_dir = tempfile::tempdir().unwrap();
-        let vehicle = SimVehicle::new(
-            vec![params_file()],
-            Some(state_dir.path().join("params.toml")),
-            HOME,
-            0.0,
-        )
-        .unwrap();
+        let vehicle =
+            SimVehicle::new(files, Some(state_dir.path().join("params.toml")), HOME, 0.0).unwrap();
         Self::with(vehicle, state_dir)
     }
 

@@ -14,15 +14,26 @@ pub fn repo_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
-/// The published vehicle (Table 1 plus the documented assumptions).
+/// The published vehicle (Table 1 plus the documented assumptions) in the paper's world: no
+/// drag, the controller on the true state (`params/paper-exact.toml`).
 pub fn published() -> VehicleConfig {
+    VehicleConfig::load(&[
+        repo_path("params/firedrone.toml"),
+        repo_path("params/paper-exact.toml"),
+    ])
+    .expect("params/firedrone.toml + paper-exact.toml load")
+}
+
+/// The published vehicle in the default (real) world: body drag, sensors, the estimator.
+pub fn real_world() -> VehicleConfig {
     VehicleConfig::load(&[repo_path("params/firedrone.toml")]).expect("params/firedrone.toml loads")
 }
 
-/// The same vehicle with a physically typical c_q (not from the paper).
+/// The same vehicle with a physically typical c_q (not from the paper), in the paper's world.
 pub fn typical_cq() -> VehicleConfig {
     VehicleConfig::load(&[
         repo_path("params/firedrone.toml"),
+        repo_path("params/paper-exact.toml"),
         repo_path("params/firedrone-typical-cq.toml"),
     ])
     .expect("typical-cq overlay loads")

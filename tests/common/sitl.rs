@@ -23,8 +23,9 @@ pub fn free_port() -> u16 {
         .port()
 }
 
-/// `firedrone-sitl run` with the repository's parameters, state in `state`, output discarded;
-/// the caller adds the links and options.
+/// `firedrone-sitl run` with the repository's parameters in the paper's world (no drag, the
+/// true state: `params/paper-exact.toml`, so that holds are exact), state in `state`, output
+/// discarded; the caller adds the links and options.
 pub fn run_command(state: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"));
     c.arg("run")
@@ -32,6 +33,11 @@ pub fn run_command(state: &Path) -> Command {
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/params/firedrone.toml"
+        ))
+        .arg("--params")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/params/paper-exact.toml"
         ))
         .arg("--state-dir")
         .arg(state)

@@ -28,15 +28,23 @@ impl MavlinkVehicle {
         let unchanged = (current * def.mav_scale) as f32 == p.param_value;
         // Set even when unchanged: setting LNCH_ROUNDS to what it was still reloads.
         let result = v.set_param(index, if unchanged { current } else { value });
-        if let Err(reason) = result {
-            self.status_text(
+        // The value now in force first (the current one, on a refusal), then the reason.
+        let msg = param_value(index, v);
+        self.broadcast(sysid, &msg);
+        match result {
+            Err(reason) => self.status_text(
                 sysid,
                 Severity::Warning,
                 &format!("{name} {}: {reason}", p.param_value),
-            );
+            ),
+            Ok(()) => {
+                // A renamed parameter's other name changed with it.
+                if let Some((other, _)) = crate::params::linked(index, 0.0) {
+                    let msg = param_value(other, v);
+                    self.broadcast(sysid, &msg);
+                }
+            }
         }
-        let msg = param_value(index, v);
-        self.broadcast(sysid, &msg);
     }
 }
 

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::{Action, Autopilot, RtlPhase, Severity, hold};
 use crate::control::{Estimate, Setpoint, wrap_pi};
-use crate::sim::SimTime;
+use crate::time::SimTime;
 use crate::vehicle::geo::GeoPoint;
 use crate::vehicle::mission::{Altitude, MissionState, Place, Plan, Task};
 

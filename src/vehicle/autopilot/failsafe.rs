@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use super::{Autopilot, Refusal, Severity};
 use crate::control::Estimate;
 use crate::params::FailsafeAction;
-use crate::sim::SimTime;
+use crate::time::SimTime;
 use crate::vehicle::FlightMode;
 
 /// Which failsafes are active (each is cleared when its cause goes away, except the battery's).

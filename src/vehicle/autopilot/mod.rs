@@ -4,6 +4,7 @@
 
 mod auto;
 mod failsafe;
+mod health;
 mod pilot;
 
 use nalgebra::{Vector2, Vector3};
@@ -11,6 +12,8 @@ use nalgebra::{Vector2, Vector3};
 use self::auto::AutoRun;
 pub use self::failsafe::BatteryReading;
 use self::failsafe::FailsafeState;
+use self::health::HealthState;
+pub use self::health::{FlightSample, Health};
 use self::pilot::PilotInput;
 pub use self::pilot::Sticks;
 use super::geo::{GeoPoint, LocalFrame};
@@ -20,7 +23,7 @@ use crate::control::{Estimate, Setpoint, YawTarget};
 use crate::params::{
     AutopilotConfig, FailsafeConfig, FenceConfig, LandingConfig, PilotConfig, VehicleConfig,
 };
-use crate::sim::SimTime;
+use crate::time::SimTime;
 
 /// Why a request was refused, in words an operator understands.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -34,6 +37,7 @@ impl Refusal {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
+    Emergency,
     Critical,
     Error,
     Warning,
@@ -125,6 +129,7 @@ pub struct Autopilot {
     failsafe: FailsafeConfig,
     fence: FenceConfig,
     failsafe_state: FailsafeState,
+    health_state: HealthState,
     /// The last update's time (arming checks need it).
     now: SimTime,
     auto: AutoRun,
@@ -165,6 +170,7 @@ impl Autopilot {
             failsafe: config.failsafe,
             fence: config.fence,
             failsafe_state: FailsafeState::default(),
+            health_state: HealthState::default(),
             now: SimTime::ZERO,
             auto: AutoRun::new(Default::default()),
             actions: Vec::new(),
@@ -287,6 +293,26 @@ impl Autopilot {
         if mode == self.mode {
             return Ok(());
         }
+        if mode.requires_position() && !self.has_position() {
+            return Err(Refusal::new(format!(
+                "Flight mode change failed: {} requires position",
+                mode.name()
+            )));
+        }
+        self.enter_mode(mode, estimate, landed)
+    }
+
+    /// Changes mode for a failsafe (LAND and ALT_HOLD need no position); whether it changed.
+    fn force_mode(&mut self, mode: FlightMode, estimate: &Estimate, landed: bool) -> bool {
+        self.enter_mode(mode, estimate, landed).is_ok()
+    }
+
+    fn enter_mode(
+        &mut self,
+        mode: FlightMode,
+        estimate: &Estimate,
+        landed: bool,
+    ) -> Result<(), Refusal> {
         if mode == FlightMode::Auto {
             self.enter_auto(landed)?;
         } else if self.mode == FlightMode::Auto {
@@ -342,6 +368,7 @@ impl Autopilot {
                 return Err(Refusal::new("Arm: vehicle is not on the ground"));
             }
             self.throttle_check(self.now)?;
+            self.prearm_sensor_checks()?;
         }
         self.armed = true;
         self.landed_since = None;
@@ -534,6 +561,7 @@ impl Autopilot {
         self.now = now;
         self.landing_checks(now, landed);
         self.failsafe_checks(now, estimate, landed);
+        self.health_checks(now, estimate, landed);
         let here = estimate.position;
         match self.mode {
             FlightMode::Guided => self.guided_setpoint(now, estimate),

@@ -9,7 +9,7 @@ use nalgebra::{Rotation3, Vector2, Vector3};
 use super::{Action, Autopilot, Refusal, Severity, hold};
 use crate::control::{Estimate, Setpoint, YawTarget};
 use crate::params::PilotConfig;
-use crate::sim::SimTime;
+use crate::time::SimTime;
 use crate::vehicle::FlightMode;
 
 /// The pilot's sticks, already in the vehicle's terms.
