@@ -17,6 +17,8 @@ pub struct Plant {
     environment: Environment,
     state: BodyState,
     last_touchdown_speed: Option<f64>,
+    /// Came down on its side or back: it lies there, rotors turning or not, until reset.
+    crashed: bool,
 }
 
 /// Accelerations of the body at one instant, for checks against the paper's equations.
@@ -46,6 +48,7 @@ impl Plant {
             environment,
             state,
             last_touchdown_speed: None,
+            crashed: false,
         }
     }
 
@@ -64,18 +67,25 @@ impl Plant {
     /// Replaces the airframe and environment (a parameter change), keeping the state.
     pub fn set_model(&mut self, airframe: Airframe, environment: Environment) {
         let state = self.state;
-        let touchdown = self.last_touchdown_speed;
+        let (touchdown, crashed) = (self.last_touchdown_speed, self.crashed);
         *self = Self::new(airframe, environment, state);
         self.last_touchdown_speed = touchdown;
+        self.crashed = crashed;
     }
 
     pub fn set_wind(&mut self, wind_ned: Vector3<f64>) {
         self.environment.wind_ned = wind_ned;
     }
 
-    /// Replaces the state (a reset, or a test's initial condition).
+    /// Replaces the state (a reset, or a test's initial condition); a crash is forgotten.
     pub fn set_state(&mut self, state: BodyState) {
         self.state = state;
+        self.crashed = false;
+    }
+
+    /// Whether the vehicle crashed (came down tilted beyond 60°) and lies where it fell.
+    pub fn crashed(&self) -> bool {
+        self.crashed
     }
 
     /// Speed at the most recent touchdown, m/s.
@@ -85,10 +95,18 @@ impl Plant {
 
     /// Advances by `h` seconds with the rotors commanded to `rotor_command` (rad/s).
     pub fn step(&mut self, h: f64, rotor_command: &Vector4<f64>, external: &ExternalWrench) {
+        if self.crashed {
+            // Wrecked on the ground: only the motors still spin up or down.
+            let k = 1.0 - (-h / self.airframe.motor_time_constant.max(1e-6)).exp();
+            let w = &mut self.state.rotor_speed;
+            *w += (rotor_command - *w) * k;
+            return;
+        }
         let inputs = self.inputs(rotor_command, external);
         let mut next = rk4_step(&self.state, &inputs, h);
-        if let Some(speed) = resolve_ground_contact(&mut next) {
-            self.last_touchdown_speed = Some(speed);
+        if let Some(touchdown) = resolve_ground_contact(&mut next) {
+            self.last_touchdown_speed = Some(touchdown.speed);
+            self.crashed = touchdown.crashed;
         }
         self.state = next;
     }

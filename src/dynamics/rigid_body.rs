@@ -176,7 +176,19 @@ fn rotate(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
 /// After a step: a body that went below the ground is put back on it and stopped there
 /// (a touchdown is fully inelastic and the landing gear levels the body, keeping its heading).
 /// Returns the speed at which it hit the ground, if it did.
-pub(crate) fn resolve_ground_contact(s: &mut BodyState) -> Option<f64> {
+/// A touchdown tilted beyond this is a crash, not a landing: the vehicle stays as it lies.
+pub(crate) const CRASH_TILT: f64 = 60.0 * std::f64::consts::PI / 180.0;
+
+/// What a touchdown was.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Touchdown {
+    /// Speed at impact, m/s.
+    pub speed: f64,
+    /// Tilted beyond `CRASH_TILT`: on its side or back.
+    pub crashed: bool,
+}
+
+pub(crate) fn resolve_ground_contact(s: &mut BodyState) -> Option<Touchdown> {
     if s.position.z < GROUND_DOWN_M {
         return None;
     }
@@ -184,10 +196,14 @@ pub(crate) fn resolve_ground_contact(s: &mut BodyState) -> Option<f64> {
     if s.velocity.z <= 0.0 {
         return None;
     }
-    let impact = s.velocity.norm();
-    let (_, _, heading) = s.attitude.euler_angles();
+    let speed = s.velocity.norm();
+    let tilt = (s.attitude * Vector3::z()).z.clamp(-1.0, 1.0).acos();
+    let crashed = tilt > CRASH_TILT;
     s.velocity = Vector3::zeros();
     s.rate = Vector3::zeros();
-    s.attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, heading);
-    Some(impact)
+    if !crashed {
+        let (_, _, heading) = s.attitude.euler_angles();
+        s.attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, heading);
+    }
+    Some(Touchdown { speed, crashed })
 }

@@ -5,6 +5,7 @@
 pub mod codec;
 pub mod core;
 pub mod dialect;
+pub mod failure;
 pub mod identity;
 pub mod mission;
 pub mod sticks;

@@ -47,7 +47,6 @@ pub struct SensorConfig {
     pub seed: u64,
 }
 
-
 /// What the sensors produced in one physics step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Readings {

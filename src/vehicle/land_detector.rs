@@ -10,6 +10,9 @@ const SETTLE_US: u64 = 1_000_000;
 const LOW_THRUST_SHARE: f64 = 0.8;
 /// Vertical speed below this counts as "not moving", m/s.
 const STILL_SPEED: f64 = 0.3;
+/// Tilted beyond this the vehicle is not landed but lying on its side (ArduCopter's land
+/// detector needs the attitude corrections at their minimum, which a wreck never reaches), rad.
+const MAX_LANDED_TILT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
 #[derive(Clone, Copy, Debug)]
 pub struct LandDetector {
@@ -38,8 +41,9 @@ impl LandDetector {
             }
             return;
         }
-        let looks_landed =
-            thrust_demand < LOW_THRUST_SHARE * weight && estimate.velocity.z.abs() < STILL_SPEED;
+        let looks_landed = thrust_demand < LOW_THRUST_SHARE * weight
+            && estimate.velocity.z.abs() < STILL_SPEED
+            && estimate.tilt() < MAX_LANDED_TILT;
         if !looks_landed {
             self.looks_landed_since = None;
             return;

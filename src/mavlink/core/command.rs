@@ -407,6 +407,22 @@ impl MavlinkVehicle {
                 v.motor_test(p[0] as f64, throttle, seconds, c.x)?;
                 Ok(ACCEPTED)
             }
+            420 => {
+                // INJECT_FAILURE: p1 unit, p2 type, p3 instance
+                use crate::mavlink::failure::{Refused, apply};
+                match apply(p[0], p[1], p[2], v.injected_faults()) {
+                    Ok((faults, text)) => {
+                        v.set_injected_faults(faults);
+                        self.status_text(sysid, Severity::Warning, &text);
+                        Ok(ACCEPTED)
+                    }
+                    Err(Refused::Unsupported(reason)) => {
+                        self.status_text(sysid, Severity::Warning, &reason);
+                        Ok(MavResult::MAV_RESULT_UNSUPPORTED)
+                    }
+                    Err(Refused::Denied(reason)) => Err(Refusal(reason)),
+                }
+            }
             MAV_CMD_DO_ARM_LAUNCHER => {
                 let on = if p[0] == 1.0 {
                     true

@@ -98,6 +98,11 @@ impl Autopilot {
     }
 
     /// The sticks, if fresh.
+    /// The pilot's sticks now, if any are being received.
+    pub fn current_sticks(&self) -> Option<Sticks> {
+        self.sticks(self.now)
+    }
+
     pub(super) fn sticks(&self, now: SimTime) -> Option<Sticks> {
         let received = self.pilot_input.received?;
         (now.micros_since(received) as f64 <= self.pilot.override_timeout * 1e6)
