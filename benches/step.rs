@@ -52,16 +52,16 @@ fn step(c: &mut Criterion) {
     group.finish();
 
     let scenario = Scenario::load("params/scenarios/paper.toml".as_ref()).expect("scenario");
-    let config = scenario.vehicle_config(&[]).expect("params");
+    let params = scenario.param_set(&[]).expect("params");
     let mut group = c.benchmark_group("scenario");
     group.sample_size(20);
     group.bench_function("paper scenario, no log", |b| {
-        b.iter(|| black_box(run::<std::io::Sink>(&scenario, config, None).expect("run")))
+        b.iter(|| black_box(run::<std::io::Sink>(&scenario, &params, None).expect("run")))
     });
     group.bench_function("paper scenario, CSV to memory", |b| {
         b.iter(|| {
             let mut log = firedrone_sitl::sim::FlightLog::new(Vec::with_capacity(2 << 20)).unwrap();
-            black_box(run(&scenario, config, Some(&mut log)).expect("run"));
+            black_box(run(&scenario, &params, Some(&mut log)).expect("run"));
             black_box(log.finish().unwrap().len())
         })
     });

@@ -32,6 +32,10 @@ const FILES: &[(&str, &str)] = &[
         "params/scenarios/paper.toml",
         include_str!("../params/scenarios/paper.toml"),
     ),
+    (
+        "params/scenarios/paper-wind.toml",
+        include_str!("../params/scenarios/paper-wind.toml"),
+    ),
 ];
 
 /// Where the shipped scenarios live (built-in and in the repository).

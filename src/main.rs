@@ -255,7 +255,7 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> ExitCode {
     let result = (|| -> Result<bool, Box<dyn std::error::Error>> {
         let file = scenario_path(name)?;
         let scenario = Scenario::load(&file)?;
-        let config = scenario.vehicle_config(extra)?;
+        let params = scenario.param_set(extra)?;
         std::fs::create_dir_all(out)
             .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
         let csv = out.join("flight.csv");
@@ -265,7 +265,7 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> ExitCode {
         );
         let started = std::time::Instant::now();
         let mut log = FlightLog::new(writer)?;
-        let summary = run(&scenario, config, Some(&mut log))?;
+        let summary = run(&scenario, &params, Some(&mut log))?;
         log.finish()?;
         let wall = started.elapsed();
         print!("{}", summary.render());

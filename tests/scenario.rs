@@ -13,9 +13,9 @@ fn paper() -> Scenario {
 }
 
 fn fly_to_csv(s: &Scenario) -> (firedrone_sitl::sim::scenario::Summary, Vec<u8>) {
-    let config = s.vehicle_config(&[]).unwrap();
+    let params = s.param_set(&[]).unwrap();
     let mut log = FlightLog::new(Vec::new()).unwrap();
-    let summary = run(s, config, Some(&mut log)).unwrap();
+    let summary = run(s, &params, Some(&mut log)).unwrap();
     (summary, log.finish().unwrap())
 }
 
@@ -203,4 +203,67 @@ fn scenario_file_errors_name_the_file_and_key() {
         err.contains("s.toml") && err.contains("loop_the_loop"),
         "{err}"
     );
+}
+
+fn paper_wind() -> Scenario {
+    Scenario::load(&repo_path("params/scenarios/paper-wind.toml")).expect("paper-wind loads")
+}
+
+#[test]
+fn the_paper_shot_in_an_8_mps_crosswind_goes_through_the_window() {
+    let s = paper_wind();
+    assert_eq!(s.events.len(), 1);
+    let (summary, csv) = fly_to_csv(&s);
+    assert!(summary.completed, "{}", summary.render());
+    let launch = summary.launch.as_ref().expect("fired");
+    println!("{}", summary.render());
+    assert_eq!(
+        launch.impact.outcome,
+        firedrone_sitl::dynamics::Outcome::ThroughWindow
+    );
+    // The lean into the wind shows in the log: roll beyond the paper's calm hover.
+    assert!(
+        summary.max_abs_roll_deg > 5.0,
+        "{}",
+        summary.max_abs_roll_deg
+    );
+    // Noise and turbulence are seeded: the same flight twice, byte for byte.
+    let (_, again) = fly_to_csv(&s);
+    assert!(csv == again, "two windy runs differ");
+}
+
+#[test]
+fn scheduled_events_change_parameters_live_and_bad_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("gps-loss.toml");
+    let text = std::fs::read_to_string(repo_path("params/scenarios/paper-wind.toml")).unwrap();
+    let text = text.replace(
+        "params = [\"../firedrone.toml\"]",
+        &format!(
+            "params = [\"{}\"]",
+            repo_path("params/firedrone.toml").display()
+        ),
+    );
+    // A wind change by file key and, 20 s in, a GPS loss: the scenario's steps are not an
+    // autopilot, so the flight goes on, but the estimate drifts from the truth without GPS.
+    let events =
+        "\n[[events]]\nat_s = 20.0\nset = { SIM_GPS1_ENABLE = 0, \"wind.speed_mps\" = 2.0 }\n";
+    std::fs::write(&path, format!("{text}{events}")).unwrap();
+    let s = Scenario::load(&path).unwrap();
+    assert_eq!(s.events.len(), 2);
+    let (summary, _) = fly_to_csv(&s);
+    assert!(summary.duration_s > 20.0);
+    for (bad, what) in [
+        ("{ SIM_WIND_SPD = -3 }", "SIM_WIND_SPD"),
+        ("{ NO_SUCH_PARAM = 1 }", "NO_SUCH_PARAM"),
+        ("{ SIM_WIND_SPD = \"fast\" }", "fast"),
+    ] {
+        let broken = format!("{text}\n[[events]]\nat_s = 1.0\nset = {bad}\n");
+        std::fs::write(&path, broken).unwrap();
+        let err = Scenario::load(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("gps-loss.toml") && err.contains("events[1]") && err.contains(what),
+            "{err}"
+        );
+    }
 }

@@ -29,6 +29,9 @@ pub struct Shot {
     pub drag_per_mass: f64,
     /// m/s², down.
     pub gravity: f64,
+    /// The wind the rocket flies through (held over its short flight), NED m/s: drag acts on
+    /// the velocity relative to the air.
+    pub wind: Vector3<f64>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,7 +63,8 @@ const STEP: f64 = 1e-3;
 const MAX_FLIGHT: f64 = 30.0;
 
 fn accel(v: &Vector3<f64>, shot: &Shot) -> Vector3<f64> {
-    Vector3::new(0.0, 0.0, shot.gravity) - v * (shot.drag_per_mass * v.norm())
+    let air = v - shot.wind;
+    Vector3::new(0.0, 0.0, shot.gravity) - air * (shot.drag_per_mass * air.norm())
 }
 
 /// Signed distance of `p` in front of the wall (positive on the vehicle's side).
@@ -153,6 +157,7 @@ mod tests {
             position: Vector3::new(0.0, 0.0, -32.0),
             velocity: Vector3::new(30.0, 0.0, 0.0),
             drag_per_mass: 0.0,
+            wind: Vector3::zeros(),
             gravity: 9.80665,
         };
         let hit = fly(&shot, &wall());
@@ -170,6 +175,7 @@ mod tests {
             position: Vector3::new(0.0, 0.0, -32.0),
             velocity: Vector3::new(30.0, vy, vz),
             drag_per_mass: 0.0,
+            wind: Vector3::zeros(),
             gravity: 9.80665,
         };
         let beside = fly(&aimed(9.0, 0.0), &wall()); // 0.9 m to the side at the wall

@@ -1561,6 +1561,17 @@ pub fn linked(index: usize, value: f64) -> Option<(usize, f64)> {
     })
 }
 
+/// A parameter named either way: its MAVLink name (value in MAVLink units) or its file key
+/// (value in file units). Returns the index and the factor that turns such a value into file
+/// units.
+pub fn resolve(name: &str) -> Option<(usize, f64)> {
+    if let Some(i) = index_of(name) {
+        return Some((i, 1.0));
+    }
+    let i = index_of_mav_name(name)?;
+    Some((i, 1.0 / PARAMS[i].mav_scale))
+}
+
 /// Index of `key` in [`PARAMS`].
 pub fn index_of(key: &str) -> Option<usize> {
     PARAMS.iter().position(|p| p.key == key)

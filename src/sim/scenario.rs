@@ -19,7 +19,7 @@ use crate::frames::{
     ned_from_paper, ned_heading_from_paper_yaw, paper_euler_from_attitude, paper_from_ned,
     paper_yaw_from_ned_heading,
 };
-use crate::params::VehicleConfig;
+use crate::params::{ParamSet, VehicleConfig};
 
 /// A point in the paper's world frame (z up), m.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -127,6 +127,40 @@ pub struct Scenario {
     /// the target facing the launch point.
     pub window: Option<Window>,
     pub steps: Vec<Step>,
+    /// Parameter changes at given simulated times: wind, sensor faults, motor faults…
+    #[serde(default)]
+    pub events: Vec<ScheduledEvent>,
+}
+
+/// `[[events]] at_s = 30.0, set = { SIM_WIND_SPD = 8, SIM_GPS1_ENABLE = 0 }`: at `at_s`
+/// simulated seconds, set parameters (by MAVLink name in MAVLink units, or by file key).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ScheduledEvent {
+    pub at_s: f64,
+    pub set: toml::Table,
+}
+
+impl ScheduledEvent {
+    /// The changes as (registry index, value in file units), checked against each range.
+    pub fn changes(&self) -> Result<Vec<(usize, f64)>, String> {
+        let mut out = Vec::new();
+        for (name, value) in &self.set {
+            let (i, to_file) = crate::params::resolve(name)
+                .ok_or_else(|| format!("`{name}` is not a parameter"))?;
+            let v = match value {
+                toml::Value::Integer(n) => *n as f64,
+                toml::Value::Float(x) => *x,
+                other => return Err(format!("`{name}` = {other}: not a number")),
+            };
+            let file_value = v * to_file;
+            crate::params::PARAMS[i]
+                .check(file_value)
+                .map_err(|reason| format!("`{name}` = {v}: {reason}"))?;
+            out.push((i, file_value));
+        }
+        Ok(out)
+    }
 }
 
 /// The window's size, m.
@@ -199,6 +233,16 @@ impl Scenario {
         };
         if self.params.is_empty() {
             return Err("key `params` = []: needs at least the base parameter file".into());
+        }
+        for (i, e) in self.events.iter().enumerate() {
+            if !(e.at_s.is_finite() && e.at_s >= 0.0) {
+                return Err(format!(
+                    "key `events[{i}].at_s` = {}: must be ≥ 0 s",
+                    e.at_s
+                ));
+            }
+            e.changes()
+                .map_err(|m| format!("key `events[{i}].set`: {m}"))?;
         }
         if !(self.max_duration_s > 0.0 && self.max_duration_s <= 86_400.0) {
             return Err(format!(
@@ -300,8 +344,13 @@ impl Scenario {
 
     /// The vehicle configuration from the scenario's parameter files plus `extra` overlays.
     pub fn vehicle_config(&self, extra: &[PathBuf]) -> Result<VehicleConfig, ScenarioError> {
+        Ok(VehicleConfig::from_params(&self.param_set(extra)?)?)
+    }
+
+    /// The scenario's parameter files and `extra` overlays, loaded.
+    pub fn param_set(&self, extra: &[PathBuf]) -> Result<ParamSet, ScenarioError> {
         let files: Vec<&PathBuf> = self.params.iter().chain(extra).collect();
-        Ok(VehicleConfig::load(&files)?)
+        Ok(ParamSet::load(&files)?)
     }
 }
 
@@ -355,9 +404,15 @@ const TURN_DONE_RATE: f64 = 0.01;
 /// Flies `scenario` with `config`, writing a row every 10 ms to `log` if given.
 pub fn run<W: Write>(
     scenario: &Scenario,
-    config: VehicleConfig,
+    params: &ParamSet,
     mut log: Option<&mut FlightLog<W>>,
 ) -> std::io::Result<Summary> {
+    let mut params = params.clone();
+    let config =
+        VehicleConfig::from_params(&params).map_err(|e| std::io::Error::other(e.to_string()))?;
+    let mut events: Vec<&ScheduledEvent> = scenario.events.iter().collect();
+    events.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+    let mut events = events.into_iter().peekable();
     let start = ned_from_paper(scenario.start.paper());
     let heading0 = ned_heading_from_paper_yaw(scenario.start.yaw_deg.to_radians());
     let mut world = World::new(config, BodyState::at_rest(start, heading0));
@@ -393,6 +448,16 @@ pub fn run<W: Write>(
 
     loop {
         let now = world.time();
+        // Scheduled parameter changes, live, as a PARAM_SET would make them.
+        while let Some(e) = events.next_if(|e| now.as_secs_f64() >= e.at_s) {
+            let origin = std::path::Path::new("<scenario event>");
+            for (i, v) in e.changes().map_err(std::io::Error::other)? {
+                params.set(i, v, origin).map_err(std::io::Error::other)?;
+            }
+            let config = VehicleConfig::from_params(&params)
+                .map_err(|err| std::io::Error::other(format!("event at {} s: {err}", e.at_s)))?;
+            world.apply_config(config);
+        }
         // Enter the current step.
         let Some(step) = scenario.steps.get(index) else {
             summary.completed = true;

@@ -356,6 +356,7 @@ impl World {
             velocity: sep.rocket_velocity_ned
                 + attitude * nalgebra::Vector3::new(rc.muzzle_speed, 0.0, 0.0),
             drag_per_mass: rc.drag_per_mass,
+            wind: self.wind.velocity_ned(),
             gravity: self.config.environment.gravity,
         };
         Ok((sep, shot))
