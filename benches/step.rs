@@ -1,5 +1,5 @@
-//! Speed of one physics + controller step of the full model, and of the headless paper scenario.
-//! Run: cargo bench --bench step
+//! Speed of one step of the full model (physics, wind, sensors, estimator, controller), of each
+//! part alone, and of the headless paper scenario. Run: cargo bench --bench step
 
 use std::hint::black_box;
 
@@ -11,8 +11,11 @@ use firedrone_sitl::sim::World;
 use firedrone_sitl::sim::scenario::{Scenario, run};
 use nalgebra::Vector3;
 
-fn hovering_world() -> World {
-    let config = VehicleConfig::load(&["params/firedrone.toml"]).expect("params load");
+/// The default world (drag, sensors, estimator) with `files` on top.
+fn hovering_world(overlays: &[&str]) -> World {
+    let mut files = vec!["params/firedrone.toml"];
+    files.extend_from_slice(overlays);
+    let config = VehicleConfig::load(&files).expect("params load");
     let mut world = World::new(config, BodyState::at_rest(Vector3::zeros(), 0.0));
     world.arm();
     world.set_setpoint(Setpoint::Position {
@@ -27,7 +30,26 @@ fn hovering_world() -> World {
 fn step(c: &mut Criterion) {
     let mut group = c.benchmark_group("world");
     group.throughput(Throughput::Elements(1));
-    let mut world = hovering_world();
+    // The whole world as the live vehicle flies it: turbulent wind, noisy sensors, estimator.
+    let mut windy = hovering_world(&[]);
+    let mut cfg = *windy.config();
+    cfg.wind.speed = 8.0;
+    cfg.wind.turbulence = 1.0;
+    cfg.sensors.gps.noise_m = 0.5;
+    cfg.sensors.imu.gyro_noise = 0.01;
+    cfg.sensors.imu.accel_noise = 0.1;
+    windy.apply_config(cfg);
+    group.bench_function(
+        "full step: physics+wind+sensors+estimator+controller (hover, 1 kHz)",
+        |b| {
+            b.iter(|| {
+                windy.step();
+                black_box(windy.plant().state().position)
+            })
+        },
+    );
+    // The paper's world: no drag, the controller on the true state.
+    let mut world = hovering_world(&["params/paper-exact.toml"]);
     group.bench_function("physics+controller step (hover, 1 kHz)", |b| {
         b.iter(|| {
             world.step();

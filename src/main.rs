@@ -103,6 +103,9 @@ enum Command {
         /// Overlays applied after the base (repeatable).
         #[arg(long = "params")]
         params: Vec<PathBuf>,
+        /// As the README's Markdown table.
+        #[arg(long)]
+        markdown: bool,
     },
 }
 
@@ -122,7 +125,8 @@ fn main() -> ExitCode {
         Some(Command::Params {
             base_params,
             params,
-        }) => print_params(base_params, params),
+            markdown,
+        }) => print_params(base_params, params, markdown),
         Some(Command::Run(args)) => run_vehicle(args),
         None => run_vehicle(cli.run),
     }
@@ -291,10 +295,15 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> ExitCode {
     }
 }
 
-fn print_params(base: PathBuf, overlays: Vec<PathBuf>) -> ExitCode {
-    let mut files = vec![base];
+fn print_params(base: PathBuf, overlays: Vec<PathBuf>, markdown: bool) -> ExitCode {
+    let mut files = vec![base.clone()];
     files.extend(overlays);
     match ParamSet::load(&files).and_then(|set| VehicleConfig::from_params(&set).map(|_| set)) {
+        Ok(set) if markdown => {
+            let text = builtin::read(&base).unwrap_or_default();
+            print!("{}", firedrone_sitl::params::markdown_table(&set, &text));
+            ExitCode::SUCCESS
+        }
         Ok(set) => {
             print!("{}", set.render_table());
             ExitCode::SUCCESS

@@ -215,3 +215,16 @@ fn in_an_empty_folder_the_binary_starts_a_vehicle() {
     };
     assert!(found, "no heartbeat in {} bytes", bytes.len());
 }
+
+#[test]
+fn the_readme_parameter_table_is_the_registry() {
+    let out = binary().args(["params", "--markdown"]).output().unwrap();
+    assert!(out.status.success());
+    let table = String::from_utf8(out.stdout).unwrap();
+    let readme = std::fs::read_to_string(repo_path("README.md")).unwrap();
+    assert!(
+        readme.contains(&table),
+        "README.md's parameter table differs from `firedrone-sitl params --markdown`: paste it again"
+    );
+    assert_eq!(table.lines().count(), PARAMS.len() + 2);
+}

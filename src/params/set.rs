@@ -250,6 +250,52 @@ impl ParamSet {
     }
 }
 
+/// The README's parameter table (Markdown): file key, MAVLink name, default, unit, range,
+/// meaning, and whether the value is the paper's (Table 1) or assumed, read from the comment
+/// after each value in `base_text` (the base file's text).
+pub fn markdown_table(set: &ParamSet, base_text: &str) -> String {
+    let mut section = "";
+    let mut sources = std::collections::BTreeMap::new();
+    for line in base_text.lines() {
+        let line = line.trim();
+        if let Some(s) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            section = s;
+            continue;
+        }
+        if let Some((key, rest)) = line.split_once('=') {
+            let comment = rest.split_once('#').map_or("", |(_, c)| c.trim());
+            let source = if comment.starts_with("Table 1") {
+                "Table 1"
+            } else {
+                "assumed"
+            };
+            sources.insert(format!("{section}.{}", key.trim()), source);
+        }
+    }
+    let mut out = String::from(
+        "| file key | MAVLink name | default | unit (file) | range | meaning | source |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for (def, value) in set.iter() {
+        let scale = if def.mav_scale == 1.0 {
+            String::new()
+        } else {
+            format!(" (×{} on MAVLink)", def.mav_scale)
+        };
+        out.push_str(&format!(
+            "| `{}` | `{}` | {} | {} | {} | {}{scale} | {} |\n",
+            def.key,
+            def.mav_name,
+            format_number(value),
+            def.unit,
+            def.range(),
+            def.doc.replace('|', "\\|"),
+            sources.get(def.key).copied().unwrap_or("assumed"),
+        ));
+    }
+    out
+}
+
 /// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).
 pub fn format_number(x: f64) -> String {
     if x.is_nan() {

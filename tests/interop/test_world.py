@@ -22,6 +22,13 @@ from test_mavsdk import bounded, connect, run, wait_connected, wait_stream
 
 mavlink = mavutil.mavlink
 
+# TAKEOFF_RIGHT_AFTER_ARMING: in the default (noisy) world the vehicle, armed in GUIDED on the
+# ground, flips its land detector to "flying" within a fraction of a second (its position hold on
+# the noisy estimate asks for more than the weight), so a NAV_TAKEOFF sent after the armed
+# HEARTBEAT is refused with "Takeoff: already flying" (ArduCopter accepts it). These tests send
+# the takeoff on the arm's ACK, which a GCS may do too; test_pymavlink/test_mavproxy/test_mavsdk
+# keep the wait-for-armed order and show the refusal.
+
 ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 EKF_POS_HORIZ_ABS = 0x10  # EKF_STATUS_FLAGS
 EKF_CONST_POS_MODE = 0x80
@@ -67,6 +74,7 @@ class Watch:
     def __init__(self, c):
         self.c = c
         self.last: dict[str, object] = {}
+        self.when: dict[str, float] = {}  # sim s at which last[type] arrived
         self.texts: list[tuple[float, int, str]] = []  # (sim s, severity, text)
         self.modes: list[tuple[float, int, bool]] = []  # HEARTBEAT changes: (sim s, mode, armed)
         self.sim_s = 0.0
@@ -87,6 +95,7 @@ class Watch:
         if t == "STATUSTEXT":
             self.texts.append((self.sim_s, m.severity, m.text))
         self.last[t] = m
+        self.when[t] = self.sim_s
 
     def until(self, pred, sim_timeout: float, wall_timeout: float, what: str):
         """Pumps messages until pred(self) is truthy; fails after sim_timeout simulated seconds
@@ -121,7 +130,7 @@ class Watch:
         self.until(lambda w: w.sim_s >= end, sim_s + 1, wall_timeout, f"{sim_s} s of telemetry")
 
     def param(self, name: str, value: float | None = None, timeout: float = 10.0):
-        """PARAM_REQUEST_READ `name` (every 0.5 s) until its PARAM_VALUE comes back, with `value`
+        """PARAM_REQUEST_READ `name` (every 0.1 s) until its PARAM_VALUE comes back, with `value`
         if given (a GCS's PARAM_SET may take a moment to reach the vehicle)."""
         asked = [0.0]
 
@@ -130,7 +139,7 @@ class Watch:
             if pv is not None and pv.param_id == name and (
                     value is None or abs(pv.param_value - value) < 1e-3):
                 return pv
-            if time.monotonic() - asked[0] > 0.5:
+            if time.monotonic() - asked[0] > 0.1:
                 asked[0] = time.monotonic()
                 w.c.mav.param_request_read_send(w.c.ts, w.c.tc, name.encode(), -1)
             return None
@@ -192,12 +201,16 @@ def _wind(sitl, mp, obs):
     mp.send("mode guided")
     obs.recv("HEARTBEAT", 5, cond=lambda h: h.get_srcComponent() == 1 and h.custom_mode == GUIDED,
              what="HEARTBEAT in GUIDED after `mode guided`")
+    # `takeoff 20` straight after `arm throttle`: see TAKEOFF_RIGHT_AFTER_ARMING.
     mark = mp.mark()
     mp.send("arm throttle")
+    mp.send("takeoff 20")
     obs.recv("HEARTBEAT", 10, cond=lambda h: h.get_srcComponent() == 1 and h.base_mode & ARMED,
              what="armed HEARTBEAT after `arm throttle`")
     mp.expect(r"ARMED", 5, since=mark)
-    mp.send("takeoff 20")
+    mp.expect(r"NAV_TAKEOFF: (\w+)", 10, since=mark)
+    out = mp.text[mark:]
+    assert "NAV_TAKEOFF: ACCEPTED" in out, f"`takeoff 20` not accepted:\n{out}"
 
     w = Watch(obs)
     # 20 m at ArduCopter's 2.5 m/s climb is ~8 s; then it must be still at 20 m.
@@ -215,6 +228,9 @@ def _wind(sitl, mp, obs):
     assert calm_lean < 1.0, f"lean {calm_lean:.2f} deg in the calm default world"
 
     # The wind, through MAVProxy's command line; each value checked on the vehicle.
+    tc = w.param("SIM_WIND_TC").param_value
+    dir0 = w.param("SIM_WIND_DIR").param_value
+    t_set = {}
     for name, value in (("SIM_WIND_T", 1.0), ("SIM_WIND_DIR", 270.0), ("SIM_WIND_SPD", 8.0)):
         mark = mp.mark()
         mp.send(f"param set {name} {value:g}")
@@ -222,6 +238,7 @@ def _wind(sitl, mp, obs):
         out = mp.text[mark:]
         assert "Unable to find parameter" not in out and "Failed to set" not in out, out
         assert abs(got.param_value - value) < 1e-3
+        t_set[name] = w.sim_s
     t_wind = w.sim_s
 
     # 20 s simulated in 8 m/s: leaning into the wind, still holding.
@@ -244,8 +261,19 @@ def _wind(sitl, mp, obs):
     assert angle_diff_deg(bearing, 270.0) < 30.0, f"thrust tilted towards {bearing:.0f} deg, wind from 270"
     assert abs(-lp.z - 20.0) < 1.0, f"altitude {-lp.z:.2f} m in the wind"
     assert drift < 3.0, f"{drift:.2f} m from the calm hold after 20 s of wind"
+    # WIND is the simulated air, which follows SIM_WIND_SPD/DIR with ArduPilot's first-order lag
+    # SIM_WIND_TC (the speed from 0, the direction from its old value).
     assert wind is not None, f"no WIND message; received {obs.seen_summary()}"
-    assert angle_diff_deg(wind.direction, 270.0) < 1.0 and abs(wind.speed - 8.0) < 0.2, wind.to_dict()
+    t_w = w.when["WIND"]
+    lagged = 1.0 - math.exp(-(t_w - t_set["SIM_WIND_SPD"]) / tc) if tc > 0 else 1.0
+    want_speed = 8.0 * lagged
+    want_dir = 270.0 - (270.0 - dir0) * (math.exp(-(t_w - t_set["SIM_WIND_DIR"]) / tc) if tc > 0 else 0.0)
+    print(f"WIND {t_w - t_set['SIM_WIND_SPD']:.1f} s after the set (SIM_WIND_TC {tc:g} s): "
+          f"{wind.speed:.3f} m/s from {wind.direction:.2f} deg; lag model {want_speed:.3f} m/s from "
+          f"{want_dir:.2f} deg")
+    assert abs(wind.speed - want_speed) < 0.15, (wind.to_dict(), want_speed)
+    assert angle_diff_deg(wind.direction, want_dir) < 1.5, (wind.to_dict(), want_dir)
+    assert 7.5 < wind.speed <= 8.0 and 265.0 < wind.direction <= 270.0, wind.to_dict()
 
 
 # --------------------------------------------------------------------------- 2. pymavlink: GPS loss
@@ -271,11 +299,16 @@ def test_pymavlink_gps_loss_ekf_failsafe_lands_and_disarms(sitl):
     c.conn.set_mode("GUIDED")
     w.until(lambda w: w.modes and w.modes[-1][1] == GUIDED, 5, 10, "GUIDED")
     c.conn.arducopter_arm()
-    w.until(lambda w: w.modes and w.modes[-1][2], 10, 10, "armed")
+    w.until(lambda w: w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 5, 10,
+            "COMMAND_ACK for the arm")
+    assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, w.text_list()
+    # Take off on the arm's ACK, not on the armed HEARTBEAT: see TAKEOFF_RIGHT_AFTER_ARMING.
     c.command_long(mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 15)
     w.until(lambda w: w.last.get("COMMAND_ACK") is not None
             and w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_NAV_TAKEOFF, 5, 10, "NAV_TAKEOFF ack")
-    assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, w.last["COMMAND_ACK"].to_dict()
+    assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, (
+        w.last["COMMAND_ACK"].to_dict(), w.text_list())
+    w.until(lambda w: w.modes[-1][2], 10, 10, "armed HEARTBEAT")
     w.until(lambda w: w.last["GLOBAL_POSITION_INT"].relative_alt >= 14500, 40, wall_s(sitl, 40),
             "relative_alt >= 14.5 m")
     w.run_for(3.0, wall_s(sitl, 3))
@@ -363,9 +396,11 @@ def test_mavsdk_failure_gps_off_lands_and_ok_restores(sitl):
             await wait_stream(telemetry.subscribe_gps_info(), lambda g: g.fix_type == FixType.FIX_3D,
                               10, "gps_info fix_type FIX_3D before the failure")
 
+            # action.takeoff() as soon as action.arm() returns: see TAKEOFF_RIGHT_AFTER_ARMING.
             await bounded(action.set_takeoff_altitude(10.0), 5, "set_takeoff_altitude(10)")
             await bounded(action.arm(), 15, "action.arm()")
             await bounded(action.takeoff(), 15, "action.takeoff()")
+            await wait_stream(telemetry.subscribe_armed(), lambda a: a, 5, "armed == True")
             await wait_stream(telemetry.subscribe_position(), lambda p: p.relative_altitude_m >= 9.5,
                               wall_s(sitl, 40), "relative_altitude_m >= 9.5")
             mode = await bounded(telemetry.flight_mode(), 5, "telemetry.flight_mode()")
