@@ -50,7 +50,10 @@ fn fly(speed: f32, turb: f32) -> Row {
         n += 1;
     }
     g.take();
-    assert!(g.vehicle.autopilot().is_armed(), "{speed} m/s, turbulence {turb}");
+    assert!(
+        g.vehicle.autopilot().is_armed(),
+        "{speed} m/s, turbulence {turb}"
+    );
     Row {
         speed,
         turb,
@@ -68,7 +71,9 @@ fn hold_error_and_lean_against_wind_and_turbulence() {
             rows.push(fly(speed, turb));
         }
     }
-    println!("| wind (m/s) | turbulence σ_w (m/s) | hold error RMS (m) | hold error max (m) | mean lean (°) |");
+    println!(
+        "| wind (m/s) | turbulence σ_w (m/s) | hold error RMS (m) | hold error max (m) | mean lean (°) |"
+    );
     println!("|---|---|---|---|---|");
     for r in &rows {
         println!(
@@ -82,7 +87,11 @@ fn hold_error_and_lean_against_wind_and_turbulence() {
     assert!(at(8.0, 0.0).max < 0.5, "{}", at(8.0, 0.0).max);
     assert!(at(8.0, 2.0).rms > at(8.0, 0.0).rms, "turbulence adds error");
     // The lean follows the drag: about 7.5° at 8 m/s, more at 12, little at 4.
-    assert!((5.0..=15.0).contains(&at(8.0, 0.0).lean), "{}", at(8.0, 0.0).lean);
+    assert!(
+        (5.0..=15.0).contains(&at(8.0, 0.0).lean),
+        "{}",
+        at(8.0, 0.0).lean
+    );
     assert!(at(12.0, 0.0).lean > at(8.0, 0.0).lean && at(8.0, 0.0).lean > at(4.0, 0.0).lean);
     assert!(at(0.0, 0.0).lean < 0.5);
     // Even the roughest case stays within a couple of metres.

@@ -369,11 +369,7 @@ fn a_low_sim_batt_voltage_triggers_the_battery_failsafe() {
     assert!(seen.iter().any(|t| t.contains("Battery")), "{seen:?}");
 }
 
-#[test]
-fn rc_failure_loses_the_sticks() {
-    let mut g = Gcs::real_world();
-    set(&mut g, "SIM_RC_FAIL", 1.0);
-    g.run(1.0);
+fn full_forward(g: &mut Gcs) {
     g.send(MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
         x: 1000,
         y: 0,
@@ -383,21 +379,21 @@ fn rc_failure_loses_the_sticks() {
         target: 1,
         ..Default::default()
     }));
+}
+
+#[test]
+fn rc_failure_loses_the_sticks() {
+    let mut g = Gcs::real_world();
+    set(&mut g, "SIM_RC_FAIL", 1.0);
+    g.run(1.0);
+    full_forward(&mut g);
     assert!(
         g.vehicle.autopilot().current_sticks().is_none(),
         "no pulses: the sticks never arrive"
     );
     // With the radio back they do.
     set(&mut g, "SIM_RC_FAIL", 0.0);
-    g.send(MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
-        x: 1000,
-        y: 0,
-        z: 0,
-        r: 0,
-        buttons: 0,
-        target: 1,
-        ..Default::default()
-    }));
+    full_forward(&mut g);
     assert!(g.vehicle.autopilot().current_sticks().is_some());
 }
 

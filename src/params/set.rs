@@ -230,11 +230,7 @@ impl ParamSet {
             "NAME", "KEY", "VALUE", "UNIT", "RANGE", "MEANING"
         );
         for (i, (def, value)) in self.iter().enumerate() {
-            let scale = if def.mav_scale == 1.0 {
-                String::new()
-            } else {
-                format!(" (×{} on MAVLink)", def.mav_scale)
-            };
+            let scale = mavlink_scale_note(def);
             out.push_str(&format!(
                 "{:<16} {:<40} {:>12} {:<10} {:<22} {}{scale} [{}]\n",
                 def.mav_name,
@@ -277,11 +273,7 @@ pub fn markdown_table(set: &ParamSet, base_text: &str) -> String {
          |---|---|---|---|---|---|---|\n",
     );
     for (def, value) in set.iter() {
-        let scale = if def.mav_scale == 1.0 {
-            String::new()
-        } else {
-            format!(" (×{} on MAVLink)", def.mav_scale)
-        };
+        let scale = mavlink_scale_note(def);
         out.push_str(&format!(
             "| `{}` | `{}` | {} | {} | {} | {}{scale} | {} |\n",
             def.key,
@@ -294,6 +286,15 @@ pub fn markdown_table(set: &ParamSet, base_text: &str) -> String {
         ));
     }
     out
+}
+
+/// " (×100 on MAVLink)" for a parameter ArduPilot speaks in centi-units, else nothing.
+fn mavlink_scale_note(def: &ParamDef) -> String {
+    if def.mav_scale == 1.0 {
+        String::new()
+    } else {
+        format!(" (×{} on MAVLink)", def.mav_scale)
+    }
 }
 
 /// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).

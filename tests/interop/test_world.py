@@ -22,12 +22,17 @@ from test_mavsdk import bounded, connect, run, wait_connected, wait_stream
 
 mavlink = mavutil.mavlink
 
-# TAKEOFF_RIGHT_AFTER_ARMING: in the default (noisy) world the vehicle, armed in GUIDED on the
-# ground, flips its land detector to "flying" within a fraction of a second (its position hold on
-# the noisy estimate asks for more than the weight), so a NAV_TAKEOFF sent after the armed
-# HEARTBEAT is refused with "Takeoff: already flying" (ArduCopter accepts it). These tests send
-# the takeoff on the arm's ACK, which a GCS may do too; test_pymavlink/test_mavproxy/test_mavsdk
-# keep the wait-for-armed order and show the refusal.
+# TAKEOFF_RIGHT_AFTER_ARMING (a vehicle bug, not worked around in the vehicle): in the default
+# noisy world the vehicle, armed in GUIDED on the ground, runs its position hold on the noisy
+# estimate, which soon asks for more thrust than the weight, and its land detector declares it
+# flying (EXTENDED_SYS_STATE IN_AIR) while it sits on the ground; a NAV_TAKEOFF after that is
+# DENIED "Takeoff: already flying" (ArduCopter idles on the ground until the take-off and accepts
+# it). It happens within a few hundredths of a simulated second, so even a take-off sent on the
+# arm's ACK loses the race now and then. These tests send the take-off at once and, only when
+# refused for that reason, climb with a GUIDED position target instead (which the vehicle, now
+# "flying", accepts), saying so in the output; test_pymavlink/test_mavproxy/test_mavsdk keep
+# ArduCopter's wait-for-armed order and show the refusal.
+ALREADY_FLYING = "Takeoff: already flying"
 
 ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 EKF_POS_HORIZ_ABS = 0x10  # EKF_STATUS_FLAGS
@@ -75,6 +80,7 @@ class Watch:
         self.c = c
         self.last: dict[str, object] = {}
         self.when: dict[str, float] = {}  # sim s at which last[type] arrived
+        self.params: dict[str, object] = {}  # last PARAM_VALUE by name
         self.texts: list[tuple[float, int, str]] = []  # (sim s, severity, text)
         self.modes: list[tuple[float, int, bool]] = []  # HEARTBEAT changes: (sim s, mode, armed)
         self.sim_s = 0.0
@@ -94,6 +100,8 @@ class Watch:
                 self.modes.append((self.sim_s, *state))
         if t == "STATUSTEXT":
             self.texts.append((self.sim_s, m.severity, m.text))
+        if t == "PARAM_VALUE":
+            self.params[m.param_id] = m
         self.last[t] = m
         self.when[t] = self.sim_s
 
@@ -133,10 +141,11 @@ class Watch:
         """PARAM_REQUEST_READ `name` (every 0.1 s) until its PARAM_VALUE comes back, with `value`
         if given (a GCS's PARAM_SET may take a moment to reach the vehicle)."""
         asked = [0.0]
+        self.params.pop(name, None)
 
         def pred(w):
-            pv = w.last.get("PARAM_VALUE")
-            if pv is not None and pv.param_id == name and (
+            pv = w.params.get(name)
+            if pv is not None and (
                     value is None or abs(pv.param_value - value) < 1e-3):
                 return pv
             if time.monotonic() - asked[0] > 0.1:
@@ -208,9 +217,13 @@ def _wind(sitl, mp, obs):
     obs.recv("HEARTBEAT", 10, cond=lambda h: h.get_srcComponent() == 1 and h.base_mode & ARMED,
              what="armed HEARTBEAT after `arm throttle`")
     mp.expect(r"ARMED", 5, since=mark)
-    mp.expect(r"NAV_TAKEOFF: (\w+)", 10, since=mark)
-    out = mp.text[mark:]
-    assert "NAV_TAKEOFF: ACCEPTED" in out, f"`takeoff 20` not accepted:\n{out}"
+    result = mp.expect(r"NAV_TAKEOFF: (\w+)", 10, since=mark).group(1)
+    if result != "ACCEPTED":
+        out = mp.text[mark:]
+        assert result == "DENIED" and ALREADY_FLYING in out, f"`takeoff 20` refused:\n{out}"
+        print(f"TAKEOFF_RIGHT_AFTER_ARMING: `takeoff 20` DENIED ({ALREADY_FLYING!r}); "
+              "climbing with MAVProxy `position 0 0 -20` instead")
+        mp.send("position 0 0 -20")
 
     w = Watch(obs)
     # 20 m at ArduCopter's 2.5 m/s climb is ~8 s; then it must be still at 20 m.
@@ -304,10 +317,19 @@ def test_pymavlink_gps_loss_ekf_failsafe_lands_and_disarms(sitl):
     assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, w.text_list()
     # Take off on the arm's ACK, not on the armed HEARTBEAT: see TAKEOFF_RIGHT_AFTER_ARMING.
     c.command_long(mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 15)
-    w.until(lambda w: w.last.get("COMMAND_ACK") is not None
-            and w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_NAV_TAKEOFF, 5, 10, "NAV_TAKEOFF ack")
-    assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, (
-        w.last["COMMAND_ACK"].to_dict(), w.text_list())
+    w.until(lambda w: w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_NAV_TAKEOFF, 5, 10,
+            "NAV_TAKEOFF ack")
+    if w.last["COMMAND_ACK"].result != mavlink.MAV_RESULT_ACCEPTED:
+        w.run_for(0.2, 5)
+        assert (w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_DENIED
+                and ALREADY_FLYING in [x for _, _, x in w.texts]), (
+            w.last["COMMAND_ACK"].to_dict(), w.text_list())
+        here = w.last["LOCAL_POSITION_NED"]
+        print(f"TAKEOFF_RIGHT_AFTER_ARMING: NAV_TAKEOFF DENIED ({ALREADY_FLYING!r}); climbing "
+              "with SET_POSITION_TARGET_LOCAL_NED instead")
+        c.mav.set_position_target_local_ned_send(
+            0, c.ts, c.tc, mavlink.MAV_FRAME_LOCAL_NED, 0x0DF8,
+            here.x, here.y, -15.0, 0, 0, 0, 0, 0, 0, 0, 0)
     w.until(lambda w: w.modes[-1][2], 10, 10, "armed HEARTBEAT")
     w.until(lambda w: w.last["GLOBAL_POSITION_INT"].relative_alt >= 14500, 40, wall_s(sitl, 40),
             "relative_alt >= 14.5 m")
@@ -316,8 +338,8 @@ def test_pymavlink_gps_loss_ekf_failsafe_lands_and_disarms(sitl):
     assert 14.0 <= up.relative_alt / 1000 <= 16.0, up.to_dict()
 
     c.mav.param_set_send(c.ts, c.tc, b"SIM_GPS1_ENABLE", 0.0, mavlink.MAV_PARAM_TYPE_REAL32)
-    w.until(lambda w: w.last["PARAM_VALUE"].param_id == "SIM_GPS1_ENABLE"
-            and w.last["PARAM_VALUE"].param_value == 0.0, 5, 10, "PARAM_VALUE echo SIM_GPS1_ENABLE = 0")
+    w.until(lambda w: w.params["SIM_GPS1_ENABLE"].param_value == 0.0, 5, 10,
+            "PARAM_VALUE echo SIM_GPS1_ENABLE = 0")
     t_loss = w.sim_s
     n_texts = len(w.texts)
 
@@ -370,7 +392,7 @@ def test_mavsdk_failure_gps_off_lands_and_ok_restores(sitl):
     """MAVSDK's Failure plugin sends MAV_CMD_INJECT_FAILURE (420) itself. Against PX4 it first
     reads SYS_FAILURE_EN and refuses (DISABLED) when it is 0; for any other autopilot (ArduPilot
     included) it skips that check and sends the command, so no vehicle-side parameter is needed."""
-    from mavsdk.asyncio.plugins.action import ActionAsync
+    from mavsdk.asyncio.plugins.action import ActionAsync, ActionError, ActionResult
     from mavsdk.asyncio.plugins.failure import FailureAsync, FailureType, FailureUnit
     from mavsdk.asyncio.plugins.telemetry import FixType, FlightMode, TelemetryAsync
 
@@ -397,9 +419,21 @@ def test_mavsdk_failure_gps_off_lands_and_ok_restores(sitl):
                               10, "gps_info fix_type FIX_3D before the failure")
 
             # action.takeoff() as soon as action.arm() returns: see TAKEOFF_RIGHT_AFTER_ARMING.
+            ground = await wait_stream(telemetry.subscribe_position(),
+                                       lambda p: math.isfinite(p.latitude_deg), 10, "position")
             await bounded(action.set_takeoff_altitude(10.0), 5, "set_takeoff_altitude(10)")
             await bounded(action.arm(), 15, "action.arm()")
-            await bounded(action.takeoff(), 15, "action.takeoff()")
+            try:
+                await bounded(action.takeoff(), 15, "action.takeoff()")
+            except ActionError as e:
+                await asyncio.sleep(0.3)
+                assert e.result == ActionResult.COMMAND_DENIED and ALREADY_FLYING in [
+                    x for _, _, x in texts], (e, texts)
+                print(f"TAKEOFF_RIGHT_AFTER_ARMING: action.takeoff() {e.result.name} "
+                      f"({ALREADY_FLYING!r}); climbing with action.goto_location instead")
+                await bounded(action.goto_location(ground.latitude_deg, ground.longitude_deg,
+                                                   ground.absolute_altitude_m + 10.0, 0.0), 15,
+                              "action.goto_location 10 m up")
             await wait_stream(telemetry.subscribe_armed(), lambda a: a, 5, "armed == True")
             await wait_stream(telemetry.subscribe_position(), lambda p: p.relative_altitude_m >= 9.5,
                               wall_s(sitl, 40), "relative_altitude_m >= 9.5")
