@@ -72,6 +72,18 @@ struct RunArgs {
     /// Allow listening on addresses other than loopback (reachable from other hosts).
     #[arg(long = "allow-remote")]
     allow_remote: bool,
+    /// Sign and check every MAVLink 2 frame with this key: a file of 64 hex digits, or a
+    /// passphrase (SHA-256 of it is the key, as MAVProxy's `signing setup` makes it).
+    #[arg(long = "signing-key", value_name = "FILE")]
+    signing_key: Option<PathBuf>,
+    /// Accept unsigned frames from the peers of this --listen/--out endpoint while keyed
+    /// (like ArduPilot's first serial port; repeatable).
+    #[arg(long = "accept-unsigned", value_name = "udp:HOST:PORT|tcp:HOST:PORT")]
+    accept_unsigned: Vec<Endpoint>,
+    /// With --allow-remote, start even without a signing key (anyone who reaches the port can
+    /// arm the vehicle and fire).
+    #[arg(long)]
+    insecure: bool,
 }
 
 #[derive(Subcommand)]
@@ -184,16 +196,38 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         args.listens.clone()
     };
+    let mut remote = false;
     for l in &listens {
         let (Endpoint::Udp(a) | Endpoint::Tcp(a)) = l;
         if !a.ip().is_loopback() && !args.allow_remote {
             return Err(format!("refusing to listen on {a}: other hosts could reach the vehicle; pass --allow-remote").into());
+        }
+        remote |= !a.ip().is_loopback();
+    }
+    remote |= outs.iter().any(|a| !a.ip().is_loopback());
+    for e in &args.accept_unsigned {
+        if !listens.contains(e) && !matches!(e, Endpoint::Udp(a) if outs.contains(a)) {
+            return Err(format!(
+                "--accept-unsigned {e}: not one of the --listen or --out endpoints"
+            )
+            .into());
         }
     }
     let state_dir = args
         .state_dir
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("sitl-state/instance-{}", args.instance)));
+    let signing_key = match &args.signing_key {
+        Some(file) => {
+            let text = std::fs::read_to_string(file)
+                .map_err(|e| format!("{}: cannot read: {e}", file.display()))?;
+            Some(
+                firedrone_sitl::mavlink::signing::key_from_file_text(&text)
+                    .map_err(|e| format!("{}: {e}", file.display()))?,
+            )
+        }
+        None => None,
+    };
     let state_file = state_dir.join("params.toml");
     if args.wipe {
         for file in [state_file.clone(), state_dir.join("mission.toml")] {
@@ -229,7 +263,26 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         outs,
         listens,
         unix_epoch_us,
+        signing_key,
+        accept_unsigned: args.accept_unsigned.clone(),
+        signing_file: Some(state_dir.join("signing.toml")),
     };
+    if remote && !link::signing_configured(&options) {
+        if !args.insecure {
+            return Err(
+                "refusing to start: other hosts could reach this vehicle, which carries a \
+                        rocket, and no signing key is set. Provision one with --signing-key FILE \
+                        (64 hex digits or a passphrase), or from this machine with MAVProxy's \
+                        `signing setup PASSPHRASE`; or pass --insecure to run unsigned anyway"
+                    .into(),
+            );
+        }
+        eprintln!(
+            "warning: --insecure: reachable from other hosts without signing; anyone who reaches \
+             the port can arm the vehicle and fire"
+        );
+        tracing::warn!("insecure: remote links without signing");
+    }
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;

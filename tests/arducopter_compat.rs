@@ -131,13 +131,13 @@ fn ardupilotmega_messages_stream_in_arducopters_groups() {
     ] {
         assert!(count(id) >= min, "message {id}: {} in 4 s", count(id));
     }
-    // A healthy EKF3 with GPS: the flags DroneKit's is_armable and ekf_ok read (once the
-    // first fix is in: the first report, at boot, says the position is not known yet).
+    // A healthy EKF3 with GPS, from the first report on (the vehicle boots ready to fly): the
+    // flags DroneKit's is_armable and ekf_ok read.
     let ekfs = only!(&msgs, EKF_STATUS_REPORT);
-    assert_eq!(
-        ekfs[0].flags.bits() & 0x10,
-        0,
-        "no absolute position at boot"
+    assert!(
+        ekfs.iter().all(|e| e.flags.bits() == 0x33F),
+        "{:?}",
+        ekfs[0].flags
     );
     let ekf = ekfs.last().cloned().unwrap();
     assert_eq!(ekf.flags.bits(), 0x33F);

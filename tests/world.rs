@@ -170,7 +170,7 @@ fn a_gps_loss_in_guided_lands_without_gps_and_disarms() {
 fn arming_needs_a_3d_fix_and_sys_status_follows() {
     let mut g = Gcs::real_world();
     set(&mut g, "SIM_GPS1_ENABLE", 0.0);
-    g.run(2.0);
+    g.run(6.0); // past the dead reckoning: no position
     g.take();
     assert_eq!(g.set_mode(0), ACCEPTED); // STABILIZE needs no GPS
     g.set_mode(4);
@@ -203,6 +203,29 @@ fn arming_needs_a_3d_fix_and_sys_status_follows() {
     let raw = only!(&msgs, GPS_RAW_INT).last().cloned().unwrap();
     assert_eq!(raw.fix_type, GpsFixType::GPS_FIX_TYPE_NO_FIX);
     assert_eq!(raw.satellites_visible, 0);
+}
+
+#[test]
+fn armed_in_guided_the_vehicle_idles_on_the_ground_until_the_take_off() {
+    let mut g = Gcs::real_world();
+    g.run(0.5);
+    assert_eq!(g.set_mode(4), ACCEPTED);
+    assert_eq!(g.arm(), ACCEPTED);
+    g.run(3.0);
+    assert!(g.vehicle.is_landed(), "sensor noise must not make it hop");
+    let w = g.vehicle.world().plant().state().rotor_speed;
+    let idle = g.vehicle.config().control.limits.omega_spin_armed;
+    assert!(
+        w.iter().all(|x| (x - idle).abs() < 1.0),
+        "ground idle: {w:?}"
+    );
+    let r = g.command(
+        MavCmd::MAV_CMD_NAV_TAKEOFF,
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5.0],
+    );
+    assert_eq!(r, ACCEPTED, "{:?}", texts(&mut g));
+    let t = g.run_until(20.0, |v| v.world().truth().position.z < -4.7);
+    assert!(t.is_some(), "climbed to 5 m");
 }
 
 #[test]

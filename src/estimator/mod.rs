@@ -143,15 +143,11 @@ pub struct Estimator {
 }
 
 impl Estimator {
-    /// Aligned to `truth` (as an EKF aligns on the ground before the first arming).
+    /// Aligned to `truth`, with a position: the vehicle boots as an ArduCopter that has sat on
+    /// the ground until its EKF is ready (scripts connect to a vehicle that can fly). Without
+    /// GPS fixes the position is given up after the dead-reckoning time, as after any loss.
     pub fn new(config: EstimatorConfig, truth: &Estimate) -> Self {
-        let mut status = EstimatorStatus::healthy();
-        if !config.use_truth {
-            status.uninitialized = true;
-            status.pos_horiz_abs = false;
-            status.pred_pos_horiz_abs = false;
-            status.const_pos_mode = true;
-        }
+        let status = EstimatorStatus::healthy();
         Self {
             config,
             attitude: truth.attitude,
@@ -161,9 +157,9 @@ impl Estimator {
             history: VecDeque::new(),
             gps_accel: Vector3::zeros(),
             last_fix: None,
-            last_fix_at: None,
+            last_fix_at: Some(SimTime::ZERO),
             rejecting_since: None,
-            had_gps: false,
+            had_gps: true,
             last_imu_at: None,
             status,
             now: SimTime::ZERO,
@@ -296,8 +292,13 @@ impl Estimator {
         let pos_ratio = innov_p.norm() / pos_gate;
         let vel_ratio = innov_v.norm() / vel_gate;
         self.smooth_ratios(Some(vel_ratio), Some(pos_ratio), None, None, 0.2);
-        if !self.had_gps {
-            // First fix: the estimate starts from it.
+        let lost = self
+            .last_fix_at
+            .is_some_and(|t| now.micros_since(t) as f64 * 1e-6 > DEAD_RECKONING_S);
+        if !self.had_gps || lost {
+            // First fix, or the first after the position was given up: start from it.
+            self.status.gps_glitching = false;
+            self.rejecting_since = None;
             self.shift(innov_p, innov_v);
             self.had_gps = true;
             self.last_fix_at = Some(now);

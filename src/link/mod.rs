@@ -16,7 +16,7 @@ use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::mpsc;
 
 use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
-use crate::mavlink::core::{LinkId, MavlinkVehicle};
+use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
 use crate::sim::SimVehicle;
 
 /// Where to send or listen.
@@ -24,6 +24,15 @@ use crate::sim::SimVehicle;
 pub enum Endpoint {
     Udp(SocketAddr),
     Tcp(SocketAddr),
+}
+
+impl std::fmt::Display for Endpoint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Endpoint::Udp(a) => write!(f, "udp:{a}"),
+            Endpoint::Tcp(a) => write!(f, "tcp:{a}"),
+        }
+    }
 }
 
 impl std::str::FromStr for Endpoint {
@@ -93,6 +102,17 @@ pub struct RunOptions {
     pub listens: Vec<Endpoint>,
     /// Wall-clock Unix time at simulated zero, µs.
     pub unix_epoch_us: u64,
+    /// A signing key to start with (`--signing-key`), persisted like one set over MAVLink.
+    pub signing_key: Option<[u8; 32]>,
+    /// Endpoints (of `outs` and `listens`) whose peers may send unsigned frames while keyed.
+    pub accept_unsigned: Vec<Endpoint>,
+    /// Where the signing key and timestamp persist (mode 0600).
+    pub signing_file: Option<std::path::PathBuf>,
+}
+
+/// Whether signing is (or will be at start) on: a key given, or one stored.
+pub fn signing_configured(options: &RunOptions) -> bool {
+    options.signing_key.is_some() || options.signing_file.as_ref().is_some_and(|f| f.exists())
 }
 
 /// A UDP peer heard on a listening socket is forgotten after this much silence.
@@ -116,6 +136,7 @@ enum Inbound {
     TcpOpen {
         link: LinkId,
         writer: mpsc::Sender<Vec<u8>>,
+        info: LinkInfo,
     },
     TcpData {
         link: LinkId,
@@ -143,6 +164,22 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
     let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
+    if let Some(file) = &options.signing_file
+        && file.exists()
+    {
+        // A key from an earlier run: a file that cannot be read stops the start, since running
+        // unsigned would silently open the vehicle.
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| std::io::Error::other(format!("{}: cannot read: {e}", file.display())))?;
+        core.restore_signing(&text)
+            .map_err(|e| std::io::Error::other(format!("{}: {e}", file.display())))?;
+        tracing::info!("{}: signing key restored", file.display());
+    }
+    if let Some(key) = options.signing_key {
+        core.provision_key(key);
+    }
+    let trusted = |e: Endpoint| options.accept_unsigned.contains(&e);
+    let mut trusted_sockets: std::collections::HashSet<usize> = Default::default();
     if let Some(file) = vehicle.mission_file()
         && file.exists()
     {
@@ -175,6 +212,9 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         let index = sockets.len();
         sockets.push(socket.clone());
         spawn_udp_reader(index, socket, tx.clone());
+        if trusted(Endpoint::Udp(*addr)) {
+            trusted_sockets.insert(index);
+        }
         let link = new_link();
         udp_links.insert((index, *addr), link);
         peers.insert(
@@ -186,7 +226,13 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 last: Instant::now(),
             },
         );
-        core.add_link(link);
+        core.add_link_with(
+            link,
+            LinkInfo {
+                loopback: addr.ip().is_loopback(),
+                trusted: trusted_sockets.contains(&index),
+            },
+        );
         tracing::info!("sending to udp:{addr}");
     }
     let tcp_ids = Arc::new(std::sync::atomic::AtomicU64::new(1 << 32));
@@ -201,6 +247,9 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 let index = sockets.len();
                 sockets.push(socket.clone());
                 spawn_udp_reader(index, socket, tx.clone());
+                if trusted(Endpoint::Udp(addr)) {
+                    trusted_sockets.insert(index);
+                }
                 tracing::info!("listening on udp:{addr}");
             }
             Endpoint::Tcp(addr) => {
@@ -210,6 +259,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 tracing::info!("listening on tcp:{addr}");
                 let (tx, ids) = (tx.clone(), tcp_ids.clone());
                 let open = Arc::new(std::sync::atomic::AtomicU64::new(0));
+                let listener_trusted = trusted(Endpoint::Tcp(addr));
                 tokio::spawn(async move {
                     loop {
                         let (stream, from) = match listener.accept().await {
@@ -230,7 +280,11 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                         let _ = stream.set_nodelay(true);
                         let link = LinkId(ids.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
                         tracing::info!("tcp client {from}");
-                        spawn_tcp_client(link, stream, tx.clone(), open.clone());
+                        let info = LinkInfo {
+                            loopback: from.ip().is_loopback(),
+                            trusted: listener_trusted,
+                        };
+                        spawn_tcp_client(link, info, stream, tx.clone(), open.clone());
                     }
                 });
             }
@@ -256,6 +310,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 &mut peers,
                 &mut udp_links,
                 &mut new_link,
+                &trusted_sockets,
             );
             flush(&mut core, &peers, &sockets);
         }
@@ -284,10 +339,26 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
             wall0 = Instant::now();
             sim0 = vehicle.time();
         }
+        let unix_us = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_micros() as u64);
+        core.set_wall_clock(unix_us, vehicle.autopilot().sysid());
         core.poll(&mut vehicle);
         flush(&mut core, &peers, &sockets);
 
         // 3. Housekeeping: persistence, reboot, silent UDP peers.
+        if let Some(stored) = core.take_signing_to_persist()
+            && let Some(file) = &options.signing_file
+        {
+            let result = match stored {
+                Some(text) => write_private(file, &text),
+                None if file.exists() => std::fs::remove_file(file),
+                None => Ok(()),
+            };
+            if let Err(e) = result {
+                tracing::warn!("{}: cannot save the signing key: {e}", file.display());
+            }
+        }
         if let Some((file, text)) = vehicle.take_param_overlay()
             && let Err(e) = write_atomically(&file, &text)
         {
@@ -339,7 +410,7 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 tokio::select! {
                     msg = rx.recv() => {
                         if let Some(msg) = msg {
-                            handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link);
+                            handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link, &trusted_sockets);
                             flush(&mut core, &peers, &sockets);
                         }
                     }
@@ -361,6 +432,7 @@ fn handle_inbound(
     peers: &mut HashMap<LinkId, Peer>,
     udp_links: &mut HashMap<(usize, SocketAddr), LinkId>,
     new_link: &mut impl FnMut() -> LinkId,
+    trusted_sockets: &std::collections::HashSet<usize>,
 ) {
     match msg {
         Inbound::Datagram { socket, from, data } => {
@@ -383,7 +455,13 @@ fn handle_inbound(
                             last,
                         },
                     );
-                    core.add_link(link);
+                    core.add_link_with(
+                        link,
+                        LinkInfo {
+                            loopback: from.ip().is_loopback(),
+                            trusted: trusted_sockets.contains(&socket),
+                        },
+                    );
                     link
                 }
             };
@@ -394,9 +472,9 @@ fn handle_inbound(
                 core.handle(link, frame, vehicle);
             }
         }
-        Inbound::TcpOpen { link, writer } => {
+        Inbound::TcpOpen { link, writer, info } => {
             peers.insert(link, Peer::Tcp { writer });
-            core.add_link(link);
+            core.add_link_with(link, info);
         }
         Inbound::TcpData { link, frames } => {
             for frame in &frames {
@@ -464,6 +542,7 @@ fn spawn_udp_reader(index: usize, socket: Arc<UdpSocket>, tx: mpsc::Sender<Inbou
 
 fn spawn_tcp_client(
     link: LinkId,
+    info: LinkInfo,
     stream: tokio::net::TcpStream,
     tx: mpsc::Sender<Inbound>,
     open: Arc<std::sync::atomic::AtomicU64>,
@@ -487,6 +566,7 @@ fn spawn_tcp_client(
             .send(Inbound::TcpOpen {
                 link,
                 writer: out_tx,
+                info,
             })
             .await
             .is_err()
@@ -515,6 +595,27 @@ fn spawn_tcp_client(
 }
 
 /// Writes `text` to `path` so that a crash mid-write leaves either the old or the new file.
+/// `write_atomically` for a secret: readable and writable by the owner only (mode 0600), from
+/// the moment the file exists.
+pub fn write_private(path: &std::path::Path, text: &str) -> std::io::Result<()> {
+    use std::os::unix::fs::OpenOptionsExt;
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp: PathBuf = path.with_extension("toml.tmp");
+    let _ = std::fs::remove_file(&tmp);
+    {
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .mode(0o600)
+            .open(&tmp)?;
+        std::io::Write::write_all(&mut f, text.as_bytes())?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
 pub fn write_atomically(path: &std::path::Path, text: &str) -> std::io::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;

@@ -22,7 +22,26 @@ pub struct Frame {
     /// The decoded message, or None when this dialect cannot decode it (e.g. a command id it
     /// does not define).
     pub message: Option<MavMessage>,
+    /// A MAVLink 2 signature, with the bytes it signs (checked by `super::signing`).
+    pub signature: Option<SignatureBlock>,
 }
+
+/// The 13 bytes a signed MAVLink 2 frame ends with, and what they sign.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SignatureBlock {
+    pub link_id: u8,
+    /// 10 µs units since 2015-01-01 00:00 UTC.
+    pub timestamp: u64,
+    /// The first 48 bits of SHA-256(key ‖ signed ‖ link id ‖ timestamp).
+    pub signature: [u8; 6],
+    /// The frame from its start marker through its CRC.
+    pub signed: Vec<u8>,
+}
+
+/// MAVLink 2's incompatibility flag for a signed frame.
+pub const IFLAG_SIGNED: u8 = 0x01;
+/// Length of the signature block.
+pub const SIGNATURE_LEN: usize = 13;
 
 /// Accumulates stream bytes and yields complete frames.
 #[derive(Default, Debug)]
@@ -91,6 +110,7 @@ fn decode(bytes: &[u8]) -> Option<Frame> {
         payload.resize(encoded, 0);
     }
     let message = MavMessage::parse(version, message_id, &payload).ok();
+    let signature = signature_block(bytes);
     Some(Frame {
         system_id: raw.system_id() as u8,
         component_id: raw.component_id(),
@@ -98,6 +118,24 @@ fn decode(bytes: &[u8]) -> Option<Frame> {
         message_id,
         payload,
         message,
+        signature,
+    })
+}
+
+/// The signature of a whole signed MAVLink 2 frame (None for MAVLink 1 or unsigned frames).
+fn signature_block(bytes: &[u8]) -> Option<SignatureBlock> {
+    if bytes.first() != Some(&0xFD) || bytes.get(2)? & IFLAG_SIGNED == 0 {
+        return None;
+    }
+    let end = 12 + *bytes.get(1)? as usize;
+    let block = bytes.get(end..end + SIGNATURE_LEN)?;
+    let mut ts = [0u8; 8];
+    ts[..6].copy_from_slice(&block[1..7]);
+    Some(SignatureBlock {
+        link_id: block[0],
+        timestamp: u64::from_le_bytes(ts),
+        signature: block[7..13].try_into().ok()?,
+        signed: bytes[..end].to_vec(),
     })
 }
 

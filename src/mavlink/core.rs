@@ -22,6 +22,9 @@ use super::telemetry;
 mod command;
 mod guided;
 mod params;
+mod signing_service;
+
+pub use signing_service::LinkInfo;
 
 use crate::control::YawTarget;
 use crate::params::PARAMS;
@@ -46,6 +49,7 @@ struct Link {
     schedule: Schedule,
     sequence: u8,
     last_heard: Option<SimTime>,
+    info: LinkInfo,
 }
 
 /// At most this many outgoing frames queued between polls (beyond it, telemetry is dropped).
@@ -96,6 +100,10 @@ pub struct MavlinkVehicle {
     /// While a command executes, what it sends waits here (link, or None for every link), so
     /// that its COMMAND_ACK goes out first, as ArduPilot and the command protocol have it.
     deferred: Option<Vec<(Option<LinkId>, u8, MavMessage)>>,
+    signing: crate::mavlink::signing::Signing,
+    /// What the last signing report said, and when (wall clock, µs).
+    drops_reported: crate::mavlink::signing::DropCounts,
+    drops_reported_at: u64,
 }
 
 impl MavlinkVehicle {
@@ -114,6 +122,9 @@ impl MavlinkVehicle {
             rc_override: Default::default(),
             mission_announced: None,
             deferred: None,
+            signing: Default::default(),
+            drops_reported: Default::default(),
+            drops_reported_at: 0,
         }
     }
 
@@ -258,10 +269,9 @@ impl MavlinkVehicle {
         };
         let seq = l.sequence;
         l.sequence = l.sequence.wrapping_add(1);
-        self.outbox.push(Outgoing {
-            link,
-            bytes: frame(seq),
-        });
+        let mut bytes = frame(seq);
+        self.sign_outgoing(link, &mut bytes);
+        self.outbox.push(Outgoing { link, bytes });
     }
 
     fn send(&mut self, link: LinkId, sysid: u8, msg: &MavMessage) {
@@ -388,6 +398,9 @@ impl MavlinkVehicle {
         if frame.system_id == sysid && frame.component_id == AUTOPILOT_COMPONENT {
             return; // our own traffic looped back
         }
+        if !self.signing_allows(link, frame) {
+            return; // unsigned, badly signed or replayed while keyed: dropped and counted
+        }
         let sender = (frame.system_id, frame.component_id);
         let for_us = |system: u8, component: u8| {
             (system == 0 || system == sysid) && (component == 0 || component == AUTOPILOT_COMPONENT)
@@ -456,6 +469,9 @@ impl MavlinkVehicle {
                         now,
                     );
                 }
+            }
+            MavMessage::SETUP_SIGNING(s) if for_us(s.target_system, s.target_component) => {
+                self.setup_signing(link, frame, s, v);
             }
             MavMessage::TIMESYNC(t) if t.tc1 == 0 => {
                 let reply = MavMessage::TIMESYNC(TIMESYNC_DATA {

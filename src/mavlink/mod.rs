@@ -8,6 +8,7 @@ pub mod dialect;
 pub mod failure;
 pub mod identity;
 pub mod mission;
+pub mod signing;
 pub mod sticks;
 pub mod streams;
 pub mod telemetry;

@@ -157,6 +157,10 @@ impl Gps {
             return None;
         }
         let mut delivered = None;
+        if self.last.is_none() {
+            // A receiver that has been on: its first fix is there at once.
+            delivered = self.pending.front().map(|(_, f)| *f);
+        }
         while self.pending.front().is_some_and(|(t, _)| *t <= now) {
             delivered = self.pending.pop_front().map(|(_, f)| f);
         }

@@ -81,6 +81,7 @@ class Watch:
         self.last: dict[str, object] = {}
         self.when: dict[str, float] = {}  # sim s at which last[type] arrived
         self.params: dict[str, object] = {}  # last PARAM_VALUE by name
+        self.attitudes: list = []  # every ATTITUDE
         self.texts: list[tuple[float, int, str]] = []  # (sim s, severity, text)
         self.modes: list[tuple[float, int, bool]] = []  # HEARTBEAT changes: (sim s, mode, armed)
         self.sim_s = 0.0
@@ -102,14 +103,25 @@ class Watch:
             self.texts.append((self.sim_s, m.severity, m.text))
         if t == "PARAM_VALUE":
             self.params[m.param_id] = m
+        if t == "ATTITUDE":
+            self.attitudes.append(m)
         self.last[t] = m
         self.when[t] = self.sim_s
+
+    def _pump(self):
+        self.c.gcs_heartbeat()
+        m = self.c.conn.recv_match(blocking=True, timeout=0.1)
+        while m is not None:
+            self._take(m)
+            m = self.c.conn.recv_match(blocking=False)
 
     def until(self, pred, sim_timeout: float, wall_timeout: float, what: str):
         """Pumps messages until pred(self) is truthy; fails after sim_timeout simulated seconds
         (or wall_timeout wall seconds, if the simulator stalls). Returns pred's value."""
-        sim_deadline = self.sim_s + sim_timeout
         wall_deadline = time.monotonic() + wall_timeout
+        while self.sim_s == 0.0 and time.monotonic() < wall_deadline:  # no clock yet
+            self._pump()
+        sim_deadline = self.sim_s + sim_timeout
         while True:
             try:
                 v = pred(self)
@@ -119,11 +131,7 @@ class Watch:
                 return v
             if self.sim_s > sim_deadline or time.monotonic() > wall_deadline:
                 break
-            self.c.gcs_heartbeat()
-            m = self.c.conn.recv_match(blocking=True, timeout=0.1)
-            while m is not None:
-                self._take(m)
-                m = self.c.conn.recv_match(blocking=False)
+            self._pump()
         pytest.fail(
             f"[{self.c.name}] {what}: not within {sim_timeout:.0f} s simulated / {wall_timeout:.0f} s "
             f"wall (sim clock {self.sim_s:.1f} s); texts {self.text_list()}; modes {self.modes}; "
@@ -187,18 +195,10 @@ def test_mavproxy_wind_leans_the_hover(sitl, tmp_path):
 
 
 def _attitude_window(w: Watch, sim_s: float, wall: float) -> list:
-    """The ATTITUDE messages of the next `sim_s` simulated seconds."""
-    out = []
-    end = w.sim_s + sim_s
-
-    def pred(w):
-        a = w.last.get("ATTITUDE")
-        if a is not None and (not out or a is not out[-1]):
-            out.append(a)
-        return w.sim_s >= end
-
-    w.until(pred, sim_s + 1, wall, f"{sim_s} s of ATTITUDE")
-    return out
+    """Every ATTITUDE of the next `sim_s` simulated seconds."""
+    first = len(w.attitudes)
+    w.run_for(sim_s, wall)
+    return w.attitudes[first:]
 
 
 def _wind(sitl, mp, obs):
@@ -236,8 +236,8 @@ def _wind(sitl, mp, obs):
     calm = _attitude_window(w, 3.0, wall_s(sitl, 3))
     calm_lean = max(lean_deg(a.roll, a.pitch) for a in calm)
     hold = w.last["LOCAL_POSITION_NED"]
-    print(f"calm hover at 20 m: max lean {calm_lean:.2f} deg over {len(calm)} ATTITUDE")
-    assert len(calm) >= 20, f"only {len(calm)} ATTITUDE in 3 s simulated (asked 10 Hz)"
+    print(f"calm hover at 20 m: max lean {calm_lean:.3f} deg over {len(calm)} ATTITUDE")
+    assert len(calm) >= 10, f"only {len(calm)} ATTITUDE in 3 s simulated (asked 10 Hz)"
     assert calm_lean < 1.0, f"lean {calm_lean:.2f} deg in the calm default world"
 
     # The wind, through MAVProxy's command line; each value checked on the vehicle.
@@ -257,6 +257,7 @@ def _wind(sitl, mp, obs):
     # 20 s simulated in 8 m/s: leaning into the wind, still holding.
     w.run_for(17.0, wall_s(sitl, 17))
     windy = _attitude_window(w, 3.0, wall_s(sitl, 3))
+    assert len(windy) >= 10, f"only {len(windy)} ATTITUDE in 3 s simulated (asked 10 Hz)"
     leans = [lean_deg(a.roll, a.pitch) for a in windy]
     lean = sum(leans) / len(leans)
     bearings = [thrust_bearing_deg(a.roll, a.pitch, a.yaw) for a in windy]

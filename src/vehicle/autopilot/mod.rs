@@ -98,6 +98,9 @@ const BRAKE_STOP_SPEED: f64 = 0.3;
 /// Horizontal distance at which RTL's return leg counts as arrived, m.
 const RTL_ARRIVAL_M: f64 = 1.0;
 
+/// On the ground before a take-off, the hold target is this far below the vehicle (m, down).
+const GROUND_IDLE_DEPTH_M: f64 = 1.0;
+
 #[derive(Clone, Debug)]
 pub struct Autopilot {
     config: AutopilotConfig,
@@ -563,6 +566,19 @@ impl Autopilot {
         self.failsafe_checks(now, estimate, landed);
         self.health_checks(now, estimate, landed);
         let here = estimate.position;
+        if landed
+            && self.armed
+            && !self.takeoff_pending
+            && matches!(self.mode, FlightMode::Guided | FlightMode::Brake)
+        {
+            // ArduCopter idles on the ground in GUIDED until a take-off: no position hold that
+            // the estimate's noise could turn into a hop. The target sits below the ground, so
+            // the loops ask for less than the weight and the motors stay at ground idle.
+            return hold(
+                here + Vector3::new(0.0, 0.0, GROUND_IDLE_DEPTH_M),
+                self.heading,
+            );
+        }
         match self.mode {
             FlightMode::Guided => self.guided_setpoint(now, estimate),
             FlightMode::Auto => self.auto_setpoint(now, estimate, landed),
