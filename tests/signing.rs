@@ -302,3 +302,73 @@ fn a_trusted_link_may_send_unsigned() {
     );
     assert_eq!(s.g.set_mode(4), MavResult::MAV_RESULT_ACCEPTED);
 }
+
+/// The binary with `args` and a fresh state directory; its exit status and stderr if it ends
+/// within `wait`, else None (it was started and is then killed).
+fn start_binary(args: &[&str], wait: std::time::Duration) -> Option<(i32, String)> {
+    use std::io::Read;
+    let state = tempfile::tempdir().unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"))
+        .args(args)
+        .arg("--state-dir")
+        .arg(state.path())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + wait;
+    while std::time::Instant::now() < deadline {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            return Some((status.code().unwrap_or(-1), err));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+#[test]
+fn remote_listening_without_a_key_does_not_start() {
+    let port = common::sitl::free_port().to_string();
+    // Bound on every address (reachable from other hosts), no key: refused, saying how.
+    let listen = format!("tcp:0.0.0.0:{port}");
+    let base = [
+        "run",
+        "--out",
+        "none",
+        "--listen",
+        &listen,
+        "--allow-remote",
+    ];
+    let (code, err) =
+        start_binary(&base, std::time::Duration::from_secs(10)).expect("it exits at once");
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("--signing-key") && err.contains("signing"),
+        "{err}"
+    );
+    // With a key it starts (it is still running after a second).
+    let dir = tempfile::tempdir().unwrap();
+    let key = dir.path().join("key.txt");
+    std::fs::write(&key, "a passphrase for the crew\n").unwrap();
+    let mut with_key: Vec<&str> = base.to_vec();
+    with_key.extend(["--signing-key", key.to_str().unwrap()]);
+    assert!(start_binary(&with_key, std::time::Duration::from_secs(1)).is_none());
+    // --insecure starts too, with a warning.
+    let mut insecure: Vec<&str> = base.to_vec();
+    insecure.push("--insecure");
+    assert!(start_binary(&insecure, std::time::Duration::from_secs(1)).is_none());
+    // A bad key file is named.
+    std::fs::write(&key, "\n").unwrap();
+    let (code, err) = start_binary(&with_key, std::time::Duration::from_secs(10)).unwrap();
+    assert_ne!(code, 0);
+    assert!(err.contains("key.txt"), "{err}");
+}
