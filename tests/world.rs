@@ -282,6 +282,19 @@ fn a_weak_motor_still_holds_and_a_dead_one_crashes_and_disarms() {
 }
 
 #[test]
+fn a_motor_too_weak_to_hold_reports_a_potential_thrust_loss() {
+    // Output 1 at 20 %: the others cannot make up for it while keeping the vehicle level.
+    let mut g = airborne(20.0);
+    set(&mut g, "SIM_ENGINE_MUL", 0.2);
+    set(&mut g, "SIM_ENGINE_FAIL", 1.0);
+    let mut seen = Vec::new();
+    run_collecting(&mut g, 10.0, &mut seen, |_| false);
+    assert!(seen.contains(&"Potential Thrust Loss (1)".to_string()), "{seen:?}");
+    let s = g.vehicle.world().truth();
+    assert!(s.position.z > -19.0, "it came down: {}", s.position.z);
+}
+
+#[test]
 fn inject_failure_gps_off_lands_and_ok_restores_the_fix() {
     let mut g = airborne(10.0);
     let r = g.command(
