@@ -378,6 +378,8 @@ pub struct Summary {
     pub touchdown_speed_mps: Option<f64>,
     pub launch: Option<LaunchReport>,
     pub steps: Vec<StepReport>,
+    /// The vehicle came down tilted and lies where it fell; the run ended there.
+    pub crashed: bool,
 }
 
 /// What the launch did to the vehicle and where the rocket went.
@@ -385,6 +387,10 @@ pub struct Summary {
 pub struct LaunchReport {
     pub time_s: f64,
     pub impact: Impact,
+    /// Distance from the hold point when the rocket left (true position), m.
+    pub hold_error_m: f64,
+    /// Tilt when the rocket left (true attitude), degrees.
+    pub tilt_deg: f64,
     /// Largest altitude error from the hold point after the launch, m.
     pub altitude_excursion_m: f64,
     /// Largest |pitch| after the launch (paper frame), degrees.
@@ -441,6 +447,7 @@ pub fn run<W: Write>(
         touchdown_speed_mps: None,
         launch: None,
         steps: Vec::new(),
+        crashed: false,
     };
     let mut step_entered = false;
     let mut launched: Option<(SimTime, Vector3<f64>)> = None;
@@ -538,12 +545,15 @@ pub fn run<W: Write>(
                 let steady =
                     estimate.velocity.norm() <= lim.max_speed && estimate.tilt() <= lim.max_tilt;
                 if steady && let Some(facade) = facade {
+                    let truth = world.truth();
                     let (_, shot) = world
                         .fire()
                         .map_err(|e| std::io::Error::other(e.to_string()))?;
                     summary.launch = Some(LaunchReport {
                         time_s: now.as_secs_f64(),
                         impact: fly(&shot, &facade),
+                        hold_error_m: (truth.position - target).norm(),
+                        tilt_deg: truth.tilt().to_degrees(),
                         altitude_excursion_m: 0.0,
                         pitch_transient_deg: 0.0,
                         recovered_s: 0.0,
@@ -578,7 +588,7 @@ pub fn run<W: Write>(
             continue;
         }
 
-        if now >= end {
+        if now >= end || summary.crashed {
             break;
         }
         if now >= next_log {
@@ -596,6 +606,7 @@ pub fn run<W: Write>(
             summary.max_abs_pitch_deg = summary.max_abs_pitch_deg.max(e.pitch.to_degrees().abs());
         }
         world.step();
+        summary.crashed = world.plant().crashed();
 
         // Measurements after the step.
         if matches!(step, Step::Land)
@@ -655,6 +666,8 @@ impl Summary {
             self.name,
             if self.completed {
                 "completed"
+            } else if self.crashed {
+                "NOT completed (crashed)"
             } else {
                 "NOT completed (time limit)"
             }
