@@ -289,7 +289,10 @@ fn a_motor_too_weak_to_hold_reports_a_potential_thrust_loss() {
     set(&mut g, "SIM_ENGINE_FAIL", 1.0);
     let mut seen = Vec::new();
     run_collecting(&mut g, 10.0, &mut seen, |_| false);
-    assert!(seen.contains(&"Potential Thrust Loss (1)".to_string()), "{seen:?}");
+    assert!(
+        seen.contains(&"Potential Thrust Loss (1)".to_string()),
+        "{seen:?}"
+    );
     let s = g.vehicle.world().truth();
     assert!(s.position.z > -19.0, "it came down: {}", s.position.z);
 }
