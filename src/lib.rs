@@ -13,5 +13,6 @@ pub mod params;
 pub mod rng;
 pub mod sensors;
 pub mod sim;
+pub mod sweep;
 pub mod time;
 pub mod vehicle;

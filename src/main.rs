@@ -102,6 +102,46 @@ enum Command {
         #[arg(long = "params")]
         params: Vec<PathBuf>,
     },
+    /// Fly a scenario many times headless with parameters drawn at random, on every core;
+    /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg and impacts.svg.
+    Sweep {
+        /// A shipped scenario by name (`paper-wind`) or a scenario file (TOML).
+        #[arg(value_name = "NAME|FILE")]
+        scenario: String,
+        /// Number of runs (default: the scenario's [sweep] runs, else 100).
+        #[arg(long)]
+        runs: Option<u64>,
+        /// Sweep seed: run i's draws and SIM_SEED come from (seed, i) alone (default: the
+        /// scenario's [sweep] seed, else 1).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// NAME=DIST, repeatable: NAME a MAVLink name (MAVLink units) or file key, DIST
+        /// uniform:A:B, normal:MEAN:SD or values:A,B,C (run i takes values[i mod len]).
+        #[arg(long = "vary", value_name = "NAME=DIST")]
+        vary: Vec<String>,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Fly only the runs with i mod K = I (a cluster array job); join with sweep-merge.
+        #[arg(long, value_name = "I/K")]
+        shard: Option<firedrone_sitl::sweep::Shard>,
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Extra parameter overlays applied after the scenario's own (repeatable).
+        #[arg(long = "params")]
+        params: Vec<PathBuf>,
+    },
+    /// Join the folders of a sharded sweep (`sweep --shard I/K`) into the files one machine
+    /// would have written.
+    SweepMerge {
+        /// The shard folders, every one of the K.
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Validate parameter files (base first, then overlays) and print the resulting set.
     CheckParams {
         #[arg(required = true)]
@@ -133,6 +173,17 @@ fn main() -> ExitCode {
             out,
             params,
         }) => scenario(&name, &out, &params),
+        Some(Command::Sweep {
+            scenario,
+            runs,
+            seed,
+            vary,
+            threads,
+            shard,
+            out,
+            params,
+        }) => sweep(&scenario, runs, seed, &vary, threads, shard, &out, &params),
+        Some(Command::SweepMerge { dirs, out }) => sweep_merge(&dirs, &out),
         Some(Command::CheckParams { files }) => check_params(&files),
         Some(Command::Params {
             base_params,
@@ -359,6 +410,90 @@ fn print_params(base: PathBuf, overlays: Vec<PathBuf>, markdown: bool) -> ExitCo
         }
         Ok(set) => {
             print!("{}", set.render_table());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// `sweep`: plan (refusing a bad --vary before anything flies), fly on `threads` threads with
+/// a progress bar on stderr (hidden when stderr is not a terminal), write the folder.
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    name: &str,
+    runs: Option<u64>,
+    seed: Option<u64>,
+    vary: &[String],
+    threads: Option<usize>,
+    shard: Option<firedrone_sitl::sweep::Shard>,
+    out: &Path,
+    extra: &[PathBuf],
+) -> ExitCode {
+    use firedrone_sitl::sweep;
+    use std::io::IsTerminal;
+    let result = (|| -> Result<(), String> {
+        let file = scenario_path(name)?;
+        let plan = sweep::Plan::new(name, &file, extra, runs, seed, vary, shard)?;
+        let threads = match threads {
+            Some(0) => return Err("--threads 0: needs at least one thread".into()),
+            Some(t) => t,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
+        for note in &plan.prepared.notes {
+            eprintln!("note: {note}");
+        }
+        let bar = if std::io::stderr().is_terminal() {
+            indicatif::ProgressBar::new(plan.runs.len() as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} runs  {per_sec}  ETA {eta}  {msg}",
+            )
+            .map_err(|e| e.to_string())?,
+        );
+        let hits = std::sync::atomic::AtomicU64::new(0);
+        let started = std::time::Instant::now();
+        let rows = sweep::fly_runs(&plan.prepared, &plan.runs, threads, &|row| {
+            let hit = u64::from(row.result == sweep::RunResult::ThroughWindow);
+            let h = hits.fetch_add(hit, std::sync::atomic::Ordering::Relaxed) + hit;
+            bar.inc(1);
+            bar.set_message(format!("{h} through the window"));
+        });
+        bar.finish_and_clear();
+        let wall = started.elapsed().as_secs_f64();
+        let summary = sweep::write_dir(out, &plan.meta, &rows)?;
+        print!("{}", sweep::render(&plan.meta, &summary));
+        println!(
+            "  wall time           {wall:.2} s on {threads} threads ({:.1} runs/s, {}), files in {}",
+            rows.len() as f64 / wall.max(1e-9),
+            if cfg!(debug_assertions) {
+                "debug build"
+            } else {
+                "release build"
+            },
+            out.display()
+        );
+        Ok(())
+    })();
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn sweep_merge(dirs: &[PathBuf], out: &Path) -> ExitCode {
+    match firedrone_sitl::sweep::merge(dirs, out) {
+        Ok((meta, _, summary)) => {
+            print!("{}", firedrone_sitl::sweep::render(&meta, &summary));
+            println!("  merged {} folders into {}", dirs.len(), out.display());
             ExitCode::SUCCESS
         }
         Err(e) => {

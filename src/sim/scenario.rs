@@ -130,6 +130,9 @@ pub struct Scenario {
     /// Parameter changes at given simulated times: wind, sensor faults, motor faults…
     #[serde(default)]
     pub events: Vec<ScheduledEvent>,
+    /// What `firedrone-sitl sweep` draws when flying this scenario many times (`[sweep]`).
+    #[serde(default)]
+    pub sweep: Option<crate::sweep::SweepTable>,
 }
 
 /// `[[events]] at_s = 30.0, set = { SIM_WIND_SPD = 8, SIM_GPS1_ENABLE = 0 }`: at `at_s`
@@ -233,6 +236,9 @@ impl Scenario {
         };
         if self.params.is_empty() {
             return Err("key `params` = []: needs at least the base parameter file".into());
+        }
+        if let Some(sweep) = &self.sweep {
+            crate::sweep::SweepSpec::from_table(sweep).map_err(|m| format!("key `sweep`: {m}"))?;
         }
         for (i, e) in self.events.iter().enumerate() {
             if !(e.at_s.is_finite() && e.at_s >= 0.0) {
