@@ -21,3 +21,9 @@ pub const PINNED_DEFINITIONS: &str =
 
 /// The target triple the bindings were built for.
 pub const BUILD_TARGET: &str = env!("FIREDRONE_BUILD_TARGET");
+
+/// With the `arbitrary` feature: the crates the generated random messages are made with
+/// (`MavMessage::random_message_from_id` takes a rand 0.10 generator), in the very versions the
+/// bindings use.
+#[cfg(feature = "arbitrary")]
+pub use {arbitrary, rand};
