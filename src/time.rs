@@ -23,7 +23,8 @@ impl SimTime {
 
     /// The later time `us` microseconds on.
     pub const fn after_micros(self, us: u64) -> Self {
-        Self(self.0 + us)
+        // Saturating: "never" is the end of time, not a wrap to its start.
+        Self(self.0.saturating_add(us))
     }
 
     /// Microseconds since `earlier` (zero if `earlier` is later).

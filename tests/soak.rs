@@ -39,9 +39,9 @@
 //! `legitimate_orders_with_garbage_fields_never_panic` sends the filtered orders, from the GCS,
 //! with garbage fields (NaN, infinities, extremes), to a flying vehicle: no panic, replies
 //! bounded, and the simulated state stays finite. On a failure it replays its log and cuts it
-//! down to the few orders that cause it, which it prints. `tame_known_bugs` keeps it off the
-//! bugs it found that are not fixed yet; `FIREDRONE_SOAK_KNOWN_BUGS=1` sends them (to check a
-//! fix).
+//! down to the few orders that cause it, which it prints. The two bugs it found (a
+//! SET_MESSAGE_INTERVAL long enough to overflow the schedule; model parameters that made the
+//! state NaN) are fixed and its orders reach them.
 //!
 //! `FIREDRONE_SOAK_FRAMES` (default 50,000; the orders test sends a fifth as many orders) and
 //! `FIREDRONE_SOAK_SEED` (default 12) choose the run; the report prints with `--nocapture`. The
@@ -131,12 +131,6 @@ fn frames() -> u64 {
 
 fn seed() -> u64 {
     env_u64("FIREDRONE_SOAK_SEED", DEFAULT_SEED)
-}
-
-/// `FIREDRONE_SOAK_KNOWN_BUGS=1` sends the inputs of the bugs this soak found that are not
-/// fixed yet (see `tame_known_bugs`), to check a fix.
-fn known_bugs() -> bool {
-    env_u64("FIREDRONE_SOAK_KNOWN_BUGS", 0) != 0
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1608,7 +1602,6 @@ struct OrdersReport {
     max_replies: usize,
     reboots: u64,
     relaunches: u64,
-    tamed: u64,
     /// When the simulated state stopped being finite, and the orders that did it.
     not_finite: Option<String>,
     wall: Duration,
@@ -1718,48 +1711,6 @@ fn order(gen_: &mut Generator, sysid: u8) -> MavMessage {
             MavMessage::MISSION_SET_CURRENT(d)
         }
     }
-}
-
-/// Keeps the orders away from the bugs this soak found that are not fixed yet, unless
-/// `FIREDRONE_SOAK_KNOWN_BUGS` is set; returns whether it changed `m`.
-///
-/// 1. MAV_CMD_SET_MESSAGE_INTERVAL (511) with an interval (param2) of 1.8e19 µs or more
-///    (f32::MAX included) is accepted, stored as u64::MAX, and the next poll overflows in
-///    `streams::Schedule::due` (`SimTime::after_micros`): a panic with overflow checks (debug,
-///    tests), and in release the message goes out at every poll instead of never. (`* scale`
-///    there overflows too, for smaller intervals, when `--speedup` is above 10.)
-/// 2. PARAM_SET of the model's parameters (the airframe, the environment, the physics and the
-///    controller: FD_IXX 1e-9, FD_FRAME_MM 1e-16, FD_WMAX, FD_RATE_RP_P... each within its
-///    range) can make the simulated state NaN a few steps later: no panic, but the vehicle is
-///    lost (NaN telemetry). These orders are sent with a NaN value instead (refused).
-fn tame_known_bugs(m: &mut MavMessage) -> bool {
-    const MAX_INTERVAL_US: f32 = 1e18;
-    const MODEL: [&str; 4] = ["airframe.", "environment.", "sim.", "control."];
-    if let MavMessage::PARAM_SET(p) = m {
-        let name = p.param_id.to_str().unwrap_or("");
-        let model = PARAMS
-            .iter()
-            .any(|d| d.mav_name == name && MODEL.iter().any(|s| d.key.starts_with(s)));
-        if model && !p.param_value.is_nan() {
-            p.param_value = f32::NAN;
-            return true;
-        }
-        return false;
-    }
-    let param2 = match m {
-        MavMessage::COMMAND_LONG(c) if c.command == MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => {
-            &mut c.param2
-        }
-        MavMessage::COMMAND_INT(c) if c.command == MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL => {
-            &mut c.param2
-        }
-        _ => return false,
-    };
-    if *param2 > MAX_INTERVAL_US && param2.is_finite() {
-        *param2 = MAX_INTERVAL_US;
-        return true;
-    }
-    false
 }
 
 /// Physics steps per order, and orders between re-launches.
@@ -1907,10 +1858,7 @@ fn run_orders(inputs: u64, seed: u64, progress: &mpsc::Sender<Progress>) -> Orde
             }
             report.relaunches += 1;
         }
-        let mut m = order(&mut gen_, sysid);
-        if !known_bugs() && tame_known_bugs(&mut m) {
-            report.tamed += 1;
-        }
+        let m = order(&mut gen_, sysid);
         let name = m.message_name();
         msgs.push(m);
         for m in msgs {
@@ -2000,7 +1948,7 @@ fn legitimate_orders_with_garbage_fields_never_panic() {
     println!(
         "\n=== orders with garbage fields, from the GCS, FIREDRONE_SOAK_SEED={seed}: {} in {:.2} s \
          ({:.0}/s, {} physics steps each); by kind {:?}; ACK results {:?}; most replies to one: \
-         {}; reboot requests {}; re-launches {}; kept off known bugs: {}; the state stayed \
+         {}; reboot requests {}; re-launches {}; the state stayed \
          finite ===",
         r.inputs,
         r.wall.as_secs_f64(),
@@ -2011,7 +1959,6 @@ fn legitimate_orders_with_garbage_fields_never_panic() {
         r.max_replies,
         r.reboots,
         r.relaunches,
-        r.tamed
     );
     assert_eq!(r.inputs, inputs);
 }

@@ -500,3 +500,42 @@ fn the_same_seed_gives_the_same_flight_and_another_seed_another() {
     assert_eq!(a, b, "same seed, same bytes");
     assert_ne!(a.0, c.0, "another seed, another flight");
 }
+
+#[test]
+fn what_the_soak_found_stays_fixed() {
+    // A message interval long enough to overflow the schedule is refused.
+    let mut g = Gcs::new();
+    g.run(0.1);
+    let r = g.command(
+        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        [33.0, 1e20, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    assert_eq!(r, MavResult::MAV_RESULT_DENIED);
+    g.run(0.5);
+    assert!(
+        !only!(g.take(), GLOBAL_POSITION_INT).is_empty(),
+        "still streamed"
+    );
+    // A vanishing inertia set in flight loses the vehicle as a wreck, never as NaN.
+    let mut g = Gcs::airborne(10.0);
+    g.local_target(
+        MavFrame::MAV_FRAME_LOCAL_NED,
+        0x0FF8,
+        [0.0, 100.0, -10.0],
+        [0.0; 3],
+        0.0,
+    );
+    g.run(1.0);
+    set(&mut g, "FD_IXX", 1e-9);
+    g.run(2.0);
+    let s = g.vehicle.world().truth();
+    assert!(
+        s.position
+            .iter()
+            .chain(s.velocity.iter())
+            .all(|x| x.is_finite())
+    );
+    for m in only!(g.take(), ATTITUDE) {
+        assert!(m.roll.is_finite() && m.pitch.is_finite());
+    }
+}

@@ -104,6 +104,14 @@ impl Plant {
         }
         let inputs = self.inputs(rotor_command, external);
         let mut next = rk4_step(&self.state, &inputs, h);
+        if !state_is_finite(&next) {
+            // Parameters set live can make the model blow up (a vanishing inertia, say): the
+            // vehicle is lost, as a wreck, and nothing that is not a number leaves the physics.
+            self.crashed = true;
+            self.state.velocity = Vector3::zeros();
+            self.state.rate = Vector3::zeros();
+            return;
+        }
         if let Some(touchdown) = resolve_ground_contact(&mut next) {
             self.last_touchdown_speed = Some(touchdown.speed);
             self.crashed = touchdown.crashed;
@@ -143,4 +151,12 @@ impl Plant {
             external,
         }
     }
+}
+
+fn state_is_finite(s: &BodyState) -> bool {
+    s.position.iter().all(|x| x.is_finite())
+        && s.velocity.iter().all(|x| x.is_finite())
+        && s.rate.iter().all(|x| x.is_finite())
+        && s.rotor_speed.iter().all(|x| x.is_finite())
+        && s.attitude.coords.iter().all(|x| x.is_finite())
 }

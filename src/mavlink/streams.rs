@@ -155,7 +155,7 @@ impl Schedule {
         for (id, us, next) in &mut self.entries {
             if now >= *next {
                 out.push(*id);
-                let us = *us * scale.max(1);
+                let us = us.saturating_mul(scale.max(1));
                 // Catch up without a burst after a pause.
                 let mut n = next.after_micros(us);
                 if n <= now {

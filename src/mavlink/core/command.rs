@@ -4,6 +4,8 @@
 
 use super::*;
 
+/// The longest message interval a client may ask for (an hour), µs.
+const MAX_INTERVAL_US: f64 = 3_600_000_000.0;
 pub(super) const RECENT_COMMANDS: usize = 32;
 
 /// A retransmission older than this is executed again, µs.
@@ -313,6 +315,11 @@ impl MavlinkVehicle {
                 let us = finite(p[1], "Interval")?;
                 if telemetry::build(id, v, self.unix_epoch_us).is_none() {
                     return Err(Refusal(format!("Message interval: id {id} not available")));
+                }
+                if us > MAX_INTERVAL_US {
+                    return Err(Refusal(format!(
+                        "Message interval: {us} us is longer than an hour"
+                    )));
                 }
                 let interval = if us < 0.0 {
                     None
