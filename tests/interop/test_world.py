@@ -22,18 +22,6 @@ from test_mavsdk import bounded, connect, run, wait_connected, wait_stream
 
 mavlink = mavutil.mavlink
 
-# TAKEOFF_RIGHT_AFTER_ARMING (a vehicle bug, not worked around in the vehicle): in the default
-# noisy world the vehicle, armed in GUIDED on the ground, runs its position hold on the noisy
-# estimate, which soon asks for more thrust than the weight, and its land detector declares it
-# flying (EXTENDED_SYS_STATE IN_AIR) while it sits on the ground; a NAV_TAKEOFF after that is
-# DENIED "Takeoff: already flying" (ArduCopter idles on the ground until the take-off and accepts
-# it). It happens within a few hundredths of a simulated second, so even a take-off sent on the
-# arm's ACK loses the race now and then. These tests send the take-off at once and, only when
-# refused for that reason, climb with a GUIDED position target instead (which the vehicle, now
-# "flying", accepts), saying so in the output; test_pymavlink/test_mavproxy/test_mavsdk keep
-# ArduCopter's wait-for-armed order and show the refusal.
-ALREADY_FLYING = "Takeoff: already flying"
-
 ARMED = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
 EKF_POS_HORIZ_ABS = 0x10  # EKF_STATUS_FLAGS
 EKF_CONST_POS_MODE = 0x80
@@ -210,20 +198,15 @@ def _wind(sitl, mp, obs):
     mp.send("mode guided")
     obs.recv("HEARTBEAT", 5, cond=lambda h: h.get_srcComponent() == 1 and h.custom_mode == GUIDED,
              what="HEARTBEAT in GUIDED after `mode guided`")
-    # `takeoff 20` straight after `arm throttle`: see TAKEOFF_RIGHT_AFTER_ARMING.
     mark = mp.mark()
     mp.send("arm throttle")
-    mp.send("takeoff 20")
     obs.recv("HEARTBEAT", 10, cond=lambda h: h.get_srcComponent() == 1 and h.base_mode & ARMED,
              what="armed HEARTBEAT after `arm throttle`")
     mp.expect(r"ARMED", 5, since=mark)
+    mark = mp.mark()
+    mp.send("takeoff 20")
     result = mp.expect(r"NAV_TAKEOFF: (\w+)", 10, since=mark).group(1)
-    if result != "ACCEPTED":
-        out = mp.text[mark:]
-        assert result == "DENIED" and ALREADY_FLYING in out, f"`takeoff 20` refused:\n{out}"
-        print(f"TAKEOFF_RIGHT_AFTER_ARMING: `takeoff 20` DENIED ({ALREADY_FLYING!r}); "
-              "climbing with MAVProxy `position 0 0 -20` instead")
-        mp.send("position 0 0 -20")
+    assert result == "ACCEPTED", f"`takeoff 20` {result}:\n{mp.text[mark:]}"
 
     w = Watch(obs)
     # 20 m at ArduCopter's 2.5 m/s climb is ~8 s; then it must be still at 20 m.
@@ -316,22 +299,12 @@ def test_pymavlink_gps_loss_ekf_failsafe_lands_and_disarms(sitl):
     w.until(lambda w: w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 5, 10,
             "COMMAND_ACK for the arm")
     assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, w.text_list()
-    # Take off on the arm's ACK, not on the armed HEARTBEAT: see TAKEOFF_RIGHT_AFTER_ARMING.
+    w.until(lambda w: w.modes[-1][2], 10, 10, "armed HEARTBEAT")
     c.command_long(mavlink.MAV_CMD_NAV_TAKEOFF, 0, 0, 0, 0, 0, 0, 15)
     w.until(lambda w: w.last["COMMAND_ACK"].command == mavlink.MAV_CMD_NAV_TAKEOFF, 5, 10,
             "NAV_TAKEOFF ack")
-    if w.last["COMMAND_ACK"].result != mavlink.MAV_RESULT_ACCEPTED:
-        w.run_for(0.2, 5)
-        assert (w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_DENIED
-                and ALREADY_FLYING in [x for _, _, x in w.texts]), (
-            w.last["COMMAND_ACK"].to_dict(), w.text_list())
-        here = w.last["LOCAL_POSITION_NED"]
-        print(f"TAKEOFF_RIGHT_AFTER_ARMING: NAV_TAKEOFF DENIED ({ALREADY_FLYING!r}); climbing "
-              "with SET_POSITION_TARGET_LOCAL_NED instead")
-        c.mav.set_position_target_local_ned_send(
-            0, c.ts, c.tc, mavlink.MAV_FRAME_LOCAL_NED, 0x0DF8,
-            here.x, here.y, -15.0, 0, 0, 0, 0, 0, 0, 0, 0)
-    w.until(lambda w: w.modes[-1][2], 10, 10, "armed HEARTBEAT")
+    assert w.last["COMMAND_ACK"].result == mavlink.MAV_RESULT_ACCEPTED, (
+        w.last["COMMAND_ACK"].to_dict(), w.text_list())
     w.until(lambda w: w.last["GLOBAL_POSITION_INT"].relative_alt >= 14500, 40, wall_s(sitl, 40),
             "relative_alt >= 14.5 m")
     w.run_for(3.0, wall_s(sitl, 3))
@@ -393,7 +366,7 @@ def test_mavsdk_failure_gps_off_lands_and_ok_restores(sitl):
     """MAVSDK's Failure plugin sends MAV_CMD_INJECT_FAILURE (420) itself. Against PX4 it first
     reads SYS_FAILURE_EN and refuses (DISABLED) when it is 0; for any other autopilot (ArduPilot
     included) it skips that check and sends the command, so no vehicle-side parameter is needed."""
-    from mavsdk.asyncio.plugins.action import ActionAsync, ActionError, ActionResult
+    from mavsdk.asyncio.plugins.action import ActionAsync, ActionError
     from mavsdk.asyncio.plugins.failure import FailureAsync, FailureType, FailureUnit
     from mavsdk.asyncio.plugins.telemetry import FixType, FlightMode, TelemetryAsync
 
@@ -419,23 +392,16 @@ def test_mavsdk_failure_gps_off_lands_and_ok_restores(sitl):
             await wait_stream(telemetry.subscribe_gps_info(), lambda g: g.fix_type == FixType.FIX_3D,
                               10, "gps_info fix_type FIX_3D before the failure")
 
-            # action.takeoff() as soon as action.arm() returns: see TAKEOFF_RIGHT_AFTER_ARMING.
-            ground = await wait_stream(telemetry.subscribe_position(),
-                                       lambda p: math.isfinite(p.latitude_deg), 10, "position")
+            await wait_stream(telemetry.subscribe_position(),
+                              lambda p: math.isfinite(p.latitude_deg), 10, "position")
             await bounded(action.set_takeoff_altitude(10.0), 5, "set_takeoff_altitude(10)")
             await bounded(action.arm(), 15, "action.arm()")
+            await wait_stream(telemetry.subscribe_armed(), lambda a: a, 5, "armed == True")
             try:
                 await bounded(action.takeoff(), 15, "action.takeoff()")
             except ActionError as e:
-                await asyncio.sleep(0.3)
-                assert e.result == ActionResult.COMMAND_DENIED and ALREADY_FLYING in [
-                    x for _, _, x in texts], (e, texts)
-                print(f"TAKEOFF_RIGHT_AFTER_ARMING: action.takeoff() {e.result.name} "
-                      f"({ALREADY_FLYING!r}); climbing with action.goto_location instead")
-                await bounded(action.goto_location(ground.latitude_deg, ground.longitude_deg,
-                                                   ground.absolute_altitude_m + 10.0, 0.0), 15,
-                              "action.goto_location 10 m up")
-            await wait_stream(telemetry.subscribe_armed(), lambda a: a, 5, "armed == True")
+                pytest.fail(f"action.takeoff() refused: {e.result.name}; status texts {texts}",
+                            pytrace=False)
             await wait_stream(telemetry.subscribe_position(), lambda p: p.relative_altitude_m >= 9.5,
                               wall_s(sitl, 40), "relative_altitude_m >= 9.5")
             mode = await bounded(telemetry.flight_mode(), 5, "telemetry.flight_mode()")
