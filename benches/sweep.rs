@@ -7,7 +7,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use firedrone_sitl::builtin;
 use firedrone_sitl::sweep::{Plan, fly_runs};
 
-const RUNS: u64 = 16;
+const RUNS: u64 = 48;
 
 fn sweep(c: &mut Criterion) {
     let file = builtin::scenario("paper-wind");

@@ -469,7 +469,8 @@ fn sweep(
         let summary = sweep::write_dir(out, &plan.meta, &rows)?;
         print!("{}", sweep::render(&plan.meta, &summary));
         println!(
-            "  wall time           {wall:.2} s on {threads} threads ({:.1} runs/s, {}), files in {}",
+            "  wall time           {wall:.2} s on {threads} thread{} ({:.1} runs/s, {}), files in {}",
+            if threads == 1 { "" } else { "s" },
             rows.len() as f64 / wall.max(1e-9),
             if cfg!(debug_assertions) {
                 "debug build"
