@@ -495,12 +495,13 @@ const DATAGRAM_MAX: usize = 1200;
 fn flush(core: &mut MavlinkVehicle, peers: &HashMap<LinkId, Peer>, sockets: &[Arc<UdpSocket>]) {
     let mut pending: Vec<(LinkId, Vec<u8>)> = Vec::new();
     for out in core.take_outgoing() {
-        match pending
-            .iter_mut()
-            .find(|(l, b)| *l == out.link && b.len() + out.bytes.len() <= DATAGRAM_MAX)
-        {
-            Some((_, b)) => b.extend_from_slice(&out.bytes),
-            None => pending.push((out.link, out.bytes)),
+        // Only onto the link's last datagram: frames leave in the order they were made (a
+        // signed frame that overtook an older one would be refused as a replay).
+        match pending.iter_mut().rev().find(|(l, _)| *l == out.link) {
+            Some((_, b)) if b.len() + out.bytes.len() <= DATAGRAM_MAX => {
+                b.extend_from_slice(&out.bytes)
+            }
+            _ => pending.push((out.link, out.bytes)),
         }
     }
     for (link, bytes) in pending {

@@ -334,14 +334,8 @@ def test_pymavlink_setup_signing_both_directions(sitl_factory):
         n_obs, obs_ids, stream["link_id"])
 
 
-# UDP_REORDER (a vehicle bug): link::flush packs one poll's frames for a link into datagrams
-# first-fit (`pending.iter_mut().find(..room..)`), so a frame that does not fit the current
-# datagram goes into a new one while a later, smaller frame still fills the earlier datagram:
-# frames leave out of order (TCP writes the same packing). Signed, the later-signed frame
-# arrives first, and pymavlink, MAVProxy and ArduPilot refuse the other as an old timestamp
-# (NAV_CONTROLLER_OUTPUT after WIND, every ~2 s with the default streams). Only appending to a
-# link's last pending datagram keeps the order.
-@pytest.mark.xfail(strict=True, reason="UDP_REORDER: link::flush reorders a link's frames")
+# Frames to one link leave in the order they were signed (link::flush appends only to a link's
+# last datagram): a frame that overtook an older one would be refused as an old timestamp.
 def test_frames_leave_in_signing_order(sitl):
     c = sitl.tcp()
     ready(c)
