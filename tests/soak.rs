@@ -67,7 +67,7 @@ use std::time::{Duration, Instant};
 
 use ::rand::{Rng, RngCore, SeedableRng};
 use common::gcs::Gcs;
-use common::sitl::{Sitl, free_port, run_command};
+use common::sitl::{Sitl, free_port, is_version_ack, run_command, udp_wait};
 use firedrone_sitl::mavlink::codec::{Frame, FrameSplitter, split_datagram};
 use firedrone_sitl::mavlink::core::{LinkId, MavlinkVehicle};
 use firedrone_sitl::mavlink::dialect::arbitrary::{Arbitrary, Unstructured};
@@ -1194,32 +1194,6 @@ fn acks_of(out: &[firedrone_sitl::mavlink::core::Outgoing], link: LinkId) -> usi
         .flat_map(|o| split_datagram(&o.bytes))
         .filter(|f| f.message.as_ref().is_some_and(is_version_ack))
         .count()
-}
-
-fn is_version_ack(m: &MavMessage) -> bool {
-    matches!(m, MavMessage::COMMAND_ACK(a) if a.command == MavCmd::MAV_CMD_REQUEST_MESSAGE
-        && a.result == MavResult::MAV_RESULT_ACCEPTED)
-}
-
-fn udp_wait(
-    sock: &UdpSocket,
-    timeout: Duration,
-    mut pred: impl FnMut(&MavMessage) -> bool,
-) -> bool {
-    let end = Instant::now() + timeout;
-    let mut buf = [0u8; 65_536];
-    sock.set_read_timeout(Some(Duration::from_millis(20)))
-        .unwrap();
-    while Instant::now() < end {
-        if let Ok(n) = sock.recv(&mut buf) {
-            for f in split_datagram(&buf[..n]) {
-                if f.message.as_ref().is_some_and(&mut pred) {
-                    return true;
-                }
-            }
-        }
-    }
-    false
 }
 
 /// Reads a TCP stream until `stop`, counting frames.

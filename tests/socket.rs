@@ -9,8 +9,8 @@ use std::net::{TcpStream, UdpSocket};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::sitl::{Sitl, free_port, run_command};
-use firedrone_sitl::mavlink::codec::{FrameSplitter, encode, split_datagram};
+use common::sitl::{Sitl, free_port, is_version_ack, run_command, udp_wait};
+use firedrone_sitl::mavlink::codec::{FrameSplitter, encode};
 use firedrone_sitl::mavlink::dialect::*;
 
 fn start(args: &[String], state: &std::path::Path) -> Sitl {
@@ -36,32 +36,6 @@ fn request_version() -> Vec<u8> {
             ..Default::default()
         }),
     )
-}
-
-/// Reads datagrams until `pred` accepts a message or `timeout` passes.
-fn udp_wait(
-    sock: &UdpSocket,
-    timeout: Duration,
-    mut pred: impl FnMut(&MavMessage) -> bool,
-) -> bool {
-    let end = Instant::now() + timeout;
-    let mut buf = [0u8; 2048];
-    sock.set_read_timeout(Some(Duration::from_millis(50)))
-        .unwrap();
-    while Instant::now() < end {
-        if let Ok(n) = sock.recv(&mut buf) {
-            for f in split_datagram(&buf[..n]) {
-                if f.message.as_ref().is_some_and(&mut pred) {
-                    return true;
-                }
-            }
-        }
-    }
-    false
-}
-
-fn is_version_ack(m: &MavMessage) -> bool {
-    matches!(m, MavMessage::COMMAND_ACK(a) if a.command == MavCmd::MAV_CMD_REQUEST_MESSAGE && a.result == MavResult::MAV_RESULT_ACCEPTED)
 }
 
 #[test]

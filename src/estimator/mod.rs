@@ -232,7 +232,7 @@ impl Estimator {
         if let Some(field) = readings.mag {
             self.fuse_mag(&field, 0.1);
         }
-        self.update_status(now, dt);
+        self.update_status(now);
     }
 
     fn predict(&mut self, dt: f64, gyro: Vector3<f64>, accel: Vector3<f64>) {
@@ -372,7 +372,7 @@ impl Estimator {
         }
     }
 
-    fn update_status(&mut self, now: SimTime, _dt: f64) {
+    fn update_status(&mut self, now: SimTime) {
         let since_fix = self
             .last_fix_at
             .map_or(f64::INFINITY, |t| now.micros_since(t) as f64 * 1e-6);

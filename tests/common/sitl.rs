@@ -1,8 +1,13 @@
 //! The binary as a child process, and free loopback ports, for the socket tests.
 #![allow(dead_code)]
 
+use std::net::UdpSocket;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use firedrone_sitl::mavlink::codec::split_datagram;
+use firedrone_sitl::mavlink::dialect::*;
 
 /// Kills the simulator when dropped, so a failing test leaves no process behind.
 pub struct Sitl(pub Child);
@@ -44,4 +49,32 @@ pub fn run_command(state: &Path) -> Command {
         .stdout(Stdio::null())
         .stderr(Stdio::null());
     c
+}
+
+/// Reads datagrams until `pred` accepts a message or `timeout` passes.
+pub fn udp_wait(
+    sock: &UdpSocket,
+    timeout: Duration,
+    mut pred: impl FnMut(&MavMessage) -> bool,
+) -> bool {
+    let end = Instant::now() + timeout;
+    let mut buf = [0u8; 65_536];
+    sock.set_read_timeout(Some(Duration::from_millis(20)))
+        .unwrap();
+    while Instant::now() < end {
+        if let Ok(n) = sock.recv(&mut buf) {
+            for f in split_datagram(&buf[..n]) {
+                if f.message.as_ref().is_some_and(&mut pred) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// The COMMAND_ACK ACCEPTED of a REQUEST_MESSAGE (a liveness probe).
+pub fn is_version_ack(m: &MavMessage) -> bool {
+    matches!(m, MavMessage::COMMAND_ACK(a) if a.command == MavCmd::MAV_CMD_REQUEST_MESSAGE
+        && a.result == MavResult::MAV_RESULT_ACCEPTED)
 }
