@@ -110,10 +110,14 @@ fn udp_out_udp_listen_and_tcp_clients_at_once_survive_a_flood() {
         let garbage: Vec<u8> = (0..(i % 280)).map(|k| (k * 31 + i) as u8).collect();
         let _ = flood.send(if i % 2 == 0 { &garbage } else { &foreign });
         if i % 1000 == 0 {
-            client.send(&request_version()).unwrap();
-            if udp_wait(&client, Duration::from_millis(500), is_version_ack) {
-                answered += 1;
-            }
+            // A GCS retries an unanswered command (QGroundControl and MAVProxy try 3 times):
+            // a datagram the kernel dropped from a full socket buffer is a lost request,
+            // exactly as on a radio link, but every retried request must be answered.
+            let answer = (0..3).any(|_| {
+                client.send(&request_version()).unwrap();
+                udp_wait(&client, Duration::from_millis(500), is_version_ack)
+            });
+            answered += usize::from(answer);
         }
         // Pace at about 10,000 datagrams per second.
         let due = Duration::from_micros(100 * i as u64);
@@ -122,7 +126,7 @@ fn udp_out_udp_listen_and_tcp_clients_at_once_survive_a_flood() {
         }
     }
     assert!(
-        answered >= 9,
+        answered == 10,
         "answered {answered} of 10 requests during the flood"
     );
     // Still flying (well, standing), still talking, and the foreign arm command did nothing.
