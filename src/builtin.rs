@@ -36,10 +36,20 @@ const FILES: &[(&str, &str)] = &[
         "params/scenarios/paper-wind.toml",
         include_str!("../params/scenarios/paper-wind.toml"),
     ),
+    (
+        "params/training/paper.toml",
+        include_str!("../params/training/paper.toml"),
+    ),
+    (
+        "params/training/paper-windy-gps-loss.toml",
+        include_str!("../params/training/paper-windy-gps-loss.toml"),
+    ),
 ];
 
 /// Where the shipped scenarios live (built-in and in the repository).
 const SCENARIO_DIR: &str = "params/scenarios";
+/// Where the shipped training tasks live.
+const TRAINING_DIR: &str = "params/training";
 
 /// The repository path of a built-in file named by `path`, `..` and `.` resolved; None when
 /// `path` does not start with `builtin:`.
@@ -102,25 +112,45 @@ pub fn names() -> Vec<&'static str> {
     FILES.iter().map(|(name, _)| *name).collect()
 }
 
-/// The shipped scenarios' names (`paper`, …).
-pub fn scenario_names() -> Vec<&'static str> {
+/// The names of the shipped files in `dir` (`paper`, …).
+fn shipped_names(dir: &str) -> Vec<&'static str> {
     FILES
         .iter()
-        .filter_map(|(name, _)| name.strip_prefix(SCENARIO_DIR)?.strip_prefix('/'))
+        .filter_map(|(name, _)| name.strip_prefix(dir)?.strip_prefix('/'))
         .filter_map(|name| name.strip_suffix(".toml"))
         .collect()
 }
 
-/// A scenario given on the command line: a file if one exists at that path, else a shipped
-/// scenario by name (`paper` → `builtin:params/scenarios/paper.toml`). A folder of the same
-/// name (the output of `scenario paper --out paper`) does not hide the shipped scenario.
-pub fn scenario(name_or_path: &str) -> PathBuf {
+/// A file given on the command line: a file if one exists at that path, else a shipped one
+/// by name (`paper` → `builtin:DIR/paper.toml`). A folder of the same name (the output of
+/// `scenario paper --out paper`) does not hide the shipped file.
+fn shipped(dir: &str, name_or_path: &str) -> PathBuf {
     let path = Path::new(name_or_path);
     if path.is_file() || is_builtin(path) {
         return path.to_path_buf();
     }
-    if scenario_names().contains(&name_or_path) {
-        return PathBuf::from(format!("{PREFIX}{SCENARIO_DIR}/{name_or_path}.toml"));
+    if shipped_names(dir).contains(&name_or_path) {
+        return PathBuf::from(format!("{PREFIX}{dir}/{name_or_path}.toml"));
     }
     path.to_path_buf()
+}
+
+/// The shipped scenarios' names (`paper`, …).
+pub fn scenario_names() -> Vec<&'static str> {
+    shipped_names(SCENARIO_DIR)
+}
+
+/// A scenario by path or shipped name.
+pub fn scenario(name_or_path: &str) -> PathBuf {
+    shipped(SCENARIO_DIR, name_or_path)
+}
+
+/// The shipped training tasks' names (`paper`, `paper-windy-gps-loss`).
+pub fn training_names() -> Vec<&'static str> {
+    shipped_names(TRAINING_DIR)
+}
+
+/// A training task by path or shipped name.
+pub fn training(name_or_path: &str) -> PathBuf {
+    shipped(TRAINING_DIR, name_or_path)
 }

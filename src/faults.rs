@@ -34,4 +34,28 @@ impl InjectedFaults {
     pub fn any(&self) -> bool {
         *self != Self::default()
     }
+
+    /// In words, for logs: "gps off, motors off 0b0001", or "none".
+    pub fn describe(&self) -> String {
+        let mut parts: Vec<String> = [
+            ("gps", self.gps),
+            ("baro", self.baro),
+            ("mag", self.mag),
+            ("accel", self.accel),
+            ("gyro", self.gyro),
+            ("battery", self.battery),
+        ]
+        .iter()
+        .filter(|(_, f)| *f != SensorFault::Ok)
+        .map(|(name, f)| format!("{name} {}", format!("{f:?}").to_lowercase()))
+        .collect();
+        if self.motors_off != 0 {
+            parts.push(format!("motors off {:#06b}", self.motors_off));
+        }
+        if parts.is_empty() {
+            "none".into()
+        } else {
+            parts.join(", ")
+        }
+    }
 }

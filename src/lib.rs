@@ -3,6 +3,7 @@
 
 pub mod builtin;
 pub mod control;
+pub mod debrief;
 pub mod dynamics;
 pub mod estimator;
 pub mod faults;
@@ -10,9 +11,11 @@ pub mod frames;
 pub mod link;
 pub mod mavlink;
 pub mod params;
+pub mod record;
 pub mod rng;
 pub mod sensors;
 pub mod sim;
 pub mod sweep;
 pub mod time;
+pub mod training;
 pub mod vehicle;

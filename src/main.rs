@@ -9,6 +9,7 @@ use std::net::SocketAddr;
 use firedrone_sitl::builtin;
 use firedrone_sitl::link::{self, Endpoint, RunOptions, Speedup};
 use firedrone_sitl::params::{ParamSet, VehicleConfig};
+use firedrone_sitl::record::{Recorder, TlogClock};
 use firedrone_sitl::sim::FlightLog;
 use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::sim::scenario::{Scenario, run};
@@ -84,6 +85,15 @@ struct RunArgs {
     /// arm the vehicle and fire).
     #[arg(long)]
     insecure: bool,
+    /// Record the session into this new folder: flight.tlog (every frame, both directions),
+    /// flight.csv (100 Hz), session.jsonl; debrief.json and debrief.html at a clean end.
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
+    /// Fly a training task (a shipped one by name, `paper`, or a file): its site, time limit,
+    /// instructor events and rules; the session is recorded (into --record DIR, default
+    /// sessions/NAME-TIME) and ends when the vehicle has flown, landed and disarmed.
+    #[arg(long, value_name = "NAME|FILE", conflicts_with = "scenario")]
+    training: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -142,6 +152,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Rebuild debrief.json and debrief.html from a recorded session's folder (its journal and
+    /// flight.csv; from a tlog alone, e.g. MAVProxy's, what it gives).
+    Debrief {
+        #[arg(value_name = "DIR")]
+        dir: PathBuf,
+    },
     /// Validate parameter files (base first, then overlays) and print the resulting set.
     CheckParams {
         #[arg(required = true)]
@@ -185,6 +201,7 @@ fn main() -> ExitCode {
         }) => sweep(&scenario, runs, seed, &vary, threads, shard, &out, &params),
         Some(Command::SweepMerge { dirs, out }) => sweep_merge(&dirs, &out),
         Some(Command::CheckParams { files }) => check_params(&files),
+        Some(Command::Debrief { dir }) => debrief(&dir),
         Some(Command::Params {
             base_params,
             params,
@@ -301,6 +318,14 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         })?;
         vehicle.set_facade(Some(facade));
     }
+    // A bad training file stops here, before anything listens.
+    let task = match &args.training {
+        Some(name) => {
+            let path = training_path(name)?;
+            Some(firedrone_sitl::training::TrainingTask::load(&path)?)
+        }
+        None => None,
+    };
     let speedup = firedrone_sitl::params::index_of("sim.speedup").expect("registry has speedup");
     vehicle.set_param(speedup, args.speedup.as_param())?;
     if args.instance > 0 {
@@ -310,6 +335,33 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let unix_epoch_us = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_micros() as u64);
+    let record_dir = match (&args.record, &task) {
+        (Some(dir), _) => Some(dir.clone()),
+        (None, Some(t)) => Some(PathBuf::from(format!(
+            "sessions/{}-{}",
+            t.name,
+            firedrone_sitl::time::rfc3339_utc(unix_epoch_us)
+                .replace([':', '-'], "")
+                .split('.')
+                .next()
+                .unwrap_or_default()
+        ))),
+        (None, None) => None,
+    };
+    let recorder = match &record_dir {
+        Some(dir) => {
+            let clock = if args.speedup == Speedup::Factor(1.0) {
+                TlogClock::Wall
+            } else {
+                TlogClock::Simulated
+            };
+            let r = Recorder::create(dir, task, &mut vehicle, clock)?;
+            eprintln!("recording the session in {}", dir.display());
+            Some(r)
+        }
+        None => None,
+    };
+    let stop = std::sync::Arc::new(link::Stop::default());
     let options = RunOptions {
         outs,
         listens,
@@ -317,6 +369,7 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         signing_key,
         accept_unsigned: args.accept_unsigned.clone(),
         signing_file: Some(state_dir.join("signing.toml")),
+        stop: stop.clone(),
     };
     if remote && !link::signing_configured(&options) {
         if !args.insecure {
@@ -337,13 +390,85 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
-    runtime.block_on(async {
-        tokio::select! {
-            r = link::run(vehicle, options) => r,
-            _ = tokio::signal::ctrl_c() => Ok(()),
-        }
+    let end = runtime.block_on(async {
+        // Ctrl-C and SIGTERM end the run cleanly (a recorded session writes its debrief).
+        tokio::spawn(async move {
+            let mut term =
+                tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
+            let terminated = async {
+                match term.as_mut() {
+                    Some(t) => {
+                        t.recv().await;
+                    }
+                    None => std::future::pending::<()>().await,
+                }
+            };
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = terminated => {}
+            }
+            stop.request();
+        });
+        link::run(vehicle, options, recorder).await
     })?;
+    if let Some(dir) = record_dir {
+        eprintln!(
+            "session ended ({}): {}",
+            end.word(),
+            dir.join(firedrone_sitl::record::DEBRIEF_HTML).display()
+        );
+    }
     Ok(())
+}
+
+/// A training task named on the command line: a file, or a shipped task by name.
+fn training_path(name: &str) -> Result<PathBuf, String> {
+    let path = builtin::training(name);
+    if path.is_file() || builtin::is_builtin(&path) {
+        Ok(path)
+    } else {
+        Err(format!(
+            "--training {name}: no such file, and no shipped training task of that name (shipped: {})",
+            builtin::training_names().join(", ")
+        ))
+    }
+}
+
+fn debrief(dir: &Path) -> ExitCode {
+    match firedrone_sitl::record::rebuild(dir) {
+        Ok(d) => {
+            let score = d
+                .score
+                .as_ref()
+                .map_or("not scored (no training task)".to_string(), |s| {
+                    format!("{} / {}", s.points, s.max)
+                });
+            println!("score      {score}");
+            for x in d.score.iter().flat_map(|s| &s.deductions) {
+                println!("  -{:<5} {} ×{}: {}", x.points, x.rule, x.count, x.reason);
+            }
+            for shot in &d.shots {
+                println!(
+                    "shot       rocket {} at {:.1} s: {}{}",
+                    shot.round,
+                    shot.t_s,
+                    shot.result,
+                    shot.miss_m
+                        .map_or(String::new(), |m| format!(", {m:.2} m from the centre"))
+                );
+            }
+            println!(
+                "written    {} and {}",
+                dir.join(firedrone_sitl::record::DEBRIEF_JSON).display(),
+                dir.join(firedrone_sitl::record::DEBRIEF_HTML).display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
 }
 
 /// A scenario named on the command line: a file, or a shipped scenario by name.

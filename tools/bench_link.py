@@ -7,7 +7,10 @@
    (REQUEST_MESSAGE) to receiving its COMMAND_ACK, as the client sees it (so it includes
    pymavlink's own parsing; the vehicle's part is smaller).
 
-Usage: tools/bench_link.py [--bin target/release/firedrone-sitl] [--seconds 10]
+With --record the vehicle records both runs (`run --record DIR`: tlog, flight.csv, journal),
+so that the recorder's cost is the difference between a run with and one without it.
+
+Usage: tools/bench_link.py [--bin target/release/firedrone-sitl] [--seconds 10] [--record]
 Needs pymavlink (tools/requirements-interop.txt).
 """
 import argparse
@@ -30,11 +33,12 @@ def free_port():
     return port
 
 
-def start(binary, speedup, state):
+def start(binary, speedup, state, record=None):
     port = free_port()
+    extra = ["--record", record] if record else []
     proc = subprocess.Popen(
         [binary, "run", "--listen", f"tcp:127.0.0.1:{port}", "--out", "none",
-         "--speedup", speedup, "--state-dir", state, "--wipe"],
+         "--speedup", speedup, "--state-dir", state, "--wipe"] + extra,
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 15
     while True:
@@ -67,9 +71,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "target", "release", "firedrone-sitl"))
     ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--record", action="store_true", help="record both runs (--record DIR)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as state:
-        proc, m = start(args.bin, "max", state)
+        record = (lambda name: os.path.join(state, name)) if args.record else (lambda name: None)
+        proc, m = start(args.bin, "max", state, record("max"))
         try:
             takeoff(m, 10)
             sim_time_s(m)
@@ -80,12 +86,13 @@ def main():
                     frames += 1
             s1, t1 = sim_time_s(m), time.time()
             speedup = (s1 - s0) / (t1 - t0)
-            print(f"sustained speedup (hover, 1 pymavlink client on TCP, default streams): {speedup:.0f}x "
+            what = "recording" if args.record else "not recording"
+            print(f"sustained speedup (hover, 1 pymavlink client on TCP, default streams, {what}): {speedup:.0f}x "
                   f"({s1 - s0:.0f} s simulated in {t1 - t0:.1f} s wall; client read {frames / (t1 - t0):.0f} msgs/s)")
         finally:
             proc.kill()
             proc.wait()
-        proc, m = start(args.bin, "1", state)
+        proc, m = start(args.bin, "1", state, record("one"))
         try:
             lat = []
             for _ in range(200):

@@ -17,7 +17,30 @@ use tokio::sync::mpsc;
 
 use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
 use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
+use crate::record::{EndReason, Recorder};
 use crate::sim::SimVehicle;
+use crate::time::SimTime;
+use crate::vehicle::Severity;
+
+/// A request to stop the vehicle cleanly (Ctrl-C, SIGTERM), from any task.
+#[derive(Debug, Default)]
+pub struct Stop {
+    requested: std::sync::atomic::AtomicBool,
+    notify: tokio::sync::Notify,
+}
+
+impl Stop {
+    pub fn request(&self) {
+        self.requested
+            .store(true, std::sync::atomic::Ordering::SeqCst);
+        // Stores a permit if the loop is not waiting: it wakes at its next wait.
+        self.notify.notify_one();
+    }
+
+    fn is_requested(&self) -> bool {
+        self.requested.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
 
 /// Where to send or listen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,6 +131,8 @@ pub struct RunOptions {
     pub accept_unsigned: Vec<Endpoint>,
     /// Where the signing key and timestamp persist (mode 0600).
     pub signing_file: Option<std::path::PathBuf>,
+    /// Set to end the run cleanly.
+    pub stop: Arc<Stop>,
 }
 
 /// Whether signing is (or will be at start) on: a key given, or one stored.
@@ -159,8 +184,14 @@ enum Peer {
     },
 }
 
-/// Runs the vehicle until the process is stopped.
-pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Result<()> {
+/// Runs the vehicle until it is stopped (`options.stop`), shut down over MAVLink, or, when
+/// recording, its training session is over or it is rebooted. A recorder sees every frame in
+/// and out and every physics step, and is finished (its debrief written) at the end.
+pub async fn run(
+    mut vehicle: SimVehicle,
+    options: RunOptions,
+    mut recorder: Option<Recorder>,
+) -> std::io::Result<EndReason> {
     let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
     let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
@@ -297,13 +328,13 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
     let mut speedup = Speedup::from_param(vehicle.config().sim.speedup);
     core.set_wall_speedup(speedup.expected());
     let mut last_aging = Instant::now();
-    loop {
+    let end = loop {
         // 1. Frames that have arrived (bounded per turn).
         let mut handled = 0;
         while handled < FRAMES_PER_TURN {
             let Ok(msg) = rx.try_recv() else { break };
             handled += 1;
-            handle_inbound(
+            let frames = handle_inbound(
                 msg,
                 &mut core,
                 &mut vehicle,
@@ -312,7 +343,8 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 &mut new_link,
                 &trusted_sockets,
             );
-            flush(&mut core, &peers, &sockets);
+            record_frames(&mut recorder, &frames, vehicle.time());
+            flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
         }
 
         // 2. Simulated time catches up with the wall clock (or runs flat out). SIM_SPEEDUP
@@ -333,6 +365,9 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         let limit = vehicle.time().after_micros(MAX_SIM_PER_TURN_US);
         while vehicle.time() < target.min(limit) {
             vehicle.step();
+            if let Some(r) = recorder.as_mut() {
+                r.after_step(&mut vehicle);
+            }
         }
         if matches!(speedup, Speedup::Factor(_)) && target > limit {
             // Falling behind: do not try to catch up in a burst later.
@@ -344,7 +379,10 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
             .map_or(0, |d| d.as_micros() as u64);
         core.set_wall_clock(unix_us, vehicle.autopilot().sysid());
         core.poll(&mut vehicle);
-        flush(&mut core, &peers, &sockets);
+        flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
+        if let Some(r) = recorder.as_mut() {
+            r.flush();
+        }
 
         // 3. Housekeeping: persistence, reboot, silent UDP peers.
         if let Some(stored) = core.take_signing_to_persist()
@@ -370,7 +408,20 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
         {
             tracing::warn!("{}: cannot save the mission: {e}", file.display());
         }
+        if options.stop.is_requested() {
+            break EndReason::Signal;
+        }
+        if core.take_shutdown_request() {
+            break EndReason::Shutdown;
+        }
+        if recorder.as_ref().is_some_and(Recorder::is_over) {
+            break EndReason::SessionOver;
+        }
         if core.take_reboot_request() {
+            if recorder.is_some() {
+                // The recorded session ends with the vehicle's power.
+                break EndReason::Reboot;
+            }
             match vehicle.rebooted() {
                 Ok(v) => {
                     vehicle = v;
@@ -410,13 +461,49 @@ pub async fn run(mut vehicle: SimVehicle, options: RunOptions) -> std::io::Resul
                 tokio::select! {
                     msg = rx.recv() => {
                         if let Some(msg) = msg {
-                            handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link, &trusted_sockets);
-                            flush(&mut core, &peers, &sockets);
+                            let frames = handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link, &trusted_sockets);
+                            record_frames(&mut recorder, &frames, vehicle.time());
+                            flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
                         }
                     }
                     _ = tokio::time::sleep(step) => {}
+                    _ = options.stop.notify.notified() => {}
                 }
             }
+        }
+    };
+
+    // A clean end: the operator hears why, the record is closed and its debrief written.
+    if recorder.is_some() {
+        let text = match end {
+            EndReason::SessionOver => "Training session over: writing the debrief",
+            _ => "Session recorded: writing the debrief",
+        };
+        vehicle.autopilot_mut().notify(Severity::Notice, text);
+    }
+    core.poll(&mut vehicle);
+    flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
+    if let Some(r) = recorder.take() {
+        let dir = r.dir().to_path_buf();
+        match r.finish(&vehicle, end) {
+            Ok(page) => tracing::info!(
+                "session recorded in {}: debrief {}",
+                dir.display(),
+                page.display()
+            ),
+            Err(e) => tracing::error!("{}: debrief not written: {e}", dir.display()),
+        }
+    }
+    // The TCP writers are tasks of this runtime: give them a moment to send the last frames.
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    Ok(end)
+}
+
+/// Frames that came in, into the tlog.
+fn record_frames(recorder: &mut Option<Recorder>, frames: &[Frame], now: SimTime) {
+    if let Some(r) = recorder.as_mut() {
+        for f in frames {
+            r.frame(&f.raw, now);
         }
     }
 }
@@ -433,7 +520,7 @@ fn handle_inbound(
     udp_links: &mut HashMap<(usize, SocketAddr), LinkId>,
     new_link: &mut impl FnMut() -> LinkId,
     trusted_sockets: &std::collections::HashSet<usize>,
-) {
+) -> Vec<Frame> {
     match msg {
         Inbound::Datagram { socket, from, data } => {
             let frames = split_datagram(&data);
@@ -441,7 +528,7 @@ fn handle_inbound(
                 Some(link) => *link,
                 // A new peer needs a valid frame, and there is room for only so many: a flood of
                 // garbage or of spoofed sources cannot grow the peer table.
-                None if frames.is_empty() || udp_links.len() >= MAX_UDP_PEERS => return,
+                None if frames.is_empty() || udp_links.len() >= MAX_UDP_PEERS => return Vec::new(),
                 None => {
                     let link = new_link();
                     udp_links.insert((socket, from), link);
@@ -471,19 +558,23 @@ fn handle_inbound(
             for frame in &frames {
                 core.handle(link, frame, vehicle);
             }
+            frames
         }
         Inbound::TcpOpen { link, writer, info } => {
             peers.insert(link, Peer::Tcp { writer });
             core.add_link_with(link, info);
+            Vec::new()
         }
         Inbound::TcpData { link, frames } => {
             for frame in &frames {
                 core.handle(link, frame, vehicle);
             }
+            frames
         }
         Inbound::TcpClosed { link } => {
             peers.remove(&link);
             core.remove_link(link);
+            Vec::new()
         }
     }
 }
@@ -492,9 +583,18 @@ fn handle_inbound(
 /// (every client here reads several frames from one datagram), keeping syscalls few.
 const DATAGRAM_MAX: usize = 1200;
 
-fn flush(core: &mut MavlinkVehicle, peers: &HashMap<LinkId, Peer>, sockets: &[Arc<UdpSocket>]) {
+fn flush(
+    core: &mut MavlinkVehicle,
+    peers: &HashMap<LinkId, Peer>,
+    sockets: &[Arc<UdpSocket>],
+    recorder: &mut Option<Recorder>,
+    now: SimTime,
+) {
     let mut pending: Vec<(LinkId, Vec<u8>)> = Vec::new();
     for out in core.take_outgoing() {
+        if let Some(r) = recorder.as_mut() {
+            r.frame(&out.bytes, now);
+        }
         // Only onto the link's last datagram: frames leave in the order they were made (a
         // signed frame that overtook an older one would be refused as a replay).
         match pending.iter_mut().rev().find(|(l, _)| *l == out.link) {

@@ -24,6 +24,8 @@ pub struct Frame {
     pub message: Option<MavMessage>,
     /// A MAVLink 2 signature, with the bytes it signs (checked by `super::signing`).
     pub signature: Option<SignatureBlock>,
+    /// The frame as it arrived, start marker to the end (what a tlog records).
+    pub raw: Vec<u8>,
 }
 
 /// The 13 bytes a signed MAVLink 2 frame ends with, and what they sign.
@@ -80,6 +82,26 @@ impl FrameSplitter {
     }
 }
 
+/// The frame at the start of `bytes`, if one starts there and passes its CRC, and its length
+/// on the wire (for readers of framed files such as tlogs).
+pub fn decode_at(bytes: &[u8]) -> Option<(Frame, usize)> {
+    let len = frame_length(bytes)?;
+    let b = bytes.get(..len)?;
+    let frame = decode(b)?;
+    // The reader resynchronises on a bad frame: the one it found must be the one at b[0].
+    let (sysid, compid, msgid) = if b[0] == 0xFE {
+        (*b.get(3)?, *b.get(4)?, u32::from(*b.get(5)?))
+    } else {
+        (
+            *b.get(5)?,
+            *b.get(6)?,
+            u32::from_le_bytes([*b.get(7)?, *b.get(8)?, *b.get(9)?, 0]),
+        )
+    };
+    (frame.system_id == sysid && frame.component_id == compid && frame.message_id == msgid)
+        .then_some((frame, len))
+}
+
 /// All frames in one datagram (a datagram holds whole frames; a partial one is dropped).
 pub fn split_datagram(data: &[u8]) -> Vec<Frame> {
     FrameSplitter::default().push(data)
@@ -119,6 +141,7 @@ fn decode(bytes: &[u8]) -> Option<Frame> {
         payload,
         message,
         signature,
+        raw: bytes.to_vec(),
     })
 }
 

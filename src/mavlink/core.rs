@@ -81,6 +81,7 @@ pub struct MavlinkVehicle {
     recent: VecDeque<Executed>,
     outbox: Vec<Outgoing>,
     reboot_requested: bool,
+    shutdown_requested: bool,
     /// Mode and armed state in the last heartbeat: a change is announced at once.
     announced: Option<(FlightMode, bool)>,
     /// Rounds loaded, launcher armed and launches so far, as last sent: a change is sent at once.
@@ -113,6 +114,7 @@ impl MavlinkVehicle {
             recent: VecDeque::new(),
             outbox: Vec::new(),
             reboot_requested: false,
+            shutdown_requested: false,
             announced: None,
             launcher_announced: None,
             stream_scale: 1,
@@ -257,6 +259,11 @@ impl MavlinkVehicle {
     /// Whether a client asked for a reboot (the caller replaces the vehicle).
     pub fn take_reboot_request(&mut self) -> bool {
         std::mem::take(&mut self.reboot_requested)
+    }
+
+    /// Whether PREFLIGHT_REBOOT_SHUTDOWN asked for a shutdown since the last call.
+    pub fn take_shutdown_request(&mut self) -> bool {
+        std::mem::take(&mut self.shutdown_requested)
     }
 
     /// Queues a frame for `link`, built with that link's next sequence number.

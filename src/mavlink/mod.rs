@@ -12,3 +12,4 @@ pub mod signing;
 pub mod sticks;
 pub mod streams;
 pub mod telemetry;
+pub mod tlog;

@@ -116,6 +116,11 @@ impl<W: Write> FlightLog<W> {
         self.out.write_all(self.line.as_bytes())
     }
 
+    /// Whatever is buffered reaches the writer's destination.
+    pub fn flush(&mut self) -> io::Result<()> {
+        self.out.flush()
+    }
+
     pub fn finish(mut self) -> io::Result<W> {
         self.out.flush()?;
         Ok(self.out)

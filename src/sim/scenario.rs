@@ -147,23 +147,29 @@ pub struct ScheduledEvent {
 impl ScheduledEvent {
     /// The changes as (registry index, value in file units), checked against each range.
     pub fn changes(&self) -> Result<Vec<(usize, f64)>, String> {
-        let mut out = Vec::new();
-        for (name, value) in &self.set {
-            let (i, to_file) = crate::params::resolve(name)
-                .ok_or_else(|| format!("`{name}` is not a parameter"))?;
-            let v = match value {
-                toml::Value::Integer(n) => *n as f64,
-                toml::Value::Float(x) => *x,
-                other => return Err(format!("`{name}` = {other}: not a number")),
-            };
-            let file_value = v * to_file;
-            crate::params::PARAMS[i]
-                .check(file_value)
-                .map_err(|reason| format!("`{name}` = {v}: {reason}"))?;
-            out.push((i, file_value));
-        }
-        Ok(out)
+        parameter_changes(&self.set)
     }
+}
+
+/// `{ SIM_WIND_SPD = 8, … }` as (registry index, value in file units), each name resolved (a
+/// MAVLink name in MAVLink units, or a file key) and each value checked against its range.
+pub fn parameter_changes(set: &toml::Table) -> Result<Vec<(usize, f64)>, String> {
+    let mut out = Vec::new();
+    for (name, value) in set {
+        let (i, to_file) =
+            crate::params::resolve(name).ok_or_else(|| format!("`{name}` is not a parameter"))?;
+        let v = match value {
+            toml::Value::Integer(n) => *n as f64,
+            toml::Value::Float(x) => *x,
+            other => return Err(format!("`{name}` = {other}: not a number")),
+        };
+        let file_value = v * to_file;
+        crate::params::PARAMS[i]
+            .check(file_value)
+            .map_err(|reason| format!("`{name}` = {v}: {reason}"))?;
+        out.push((i, file_value));
+    }
+    Ok(out)
 }
 
 /// The window's size, m.
@@ -172,6 +178,23 @@ impl ScheduledEvent {
 pub struct Window {
     pub width_m: f64,
     pub height_m: f64,
+}
+
+/// The building's wall (the vertical plane through `target`, facing `launch_point`) with the
+/// window centred on the target, in the local NED frame whose origin is the paper frame's.
+/// None when the two points are one above the other (the wall has no direction).
+pub fn facade_of(target: Point, launch_point: Point, window: Window) -> Option<Facade> {
+    let aim = ned_from_paper(target.paper());
+    let launch = ned_from_paper(launch_point.paper());
+    let mut normal = launch - aim;
+    normal.z = 0.0;
+    normal.try_normalize(1e-9).map(|normal| Facade {
+        point: aim,
+        normal,
+        window_centre: aim,
+        window_width: window.width_m,
+        window_height: window.height_m,
+    })
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -188,25 +211,12 @@ pub enum ScenarioError {
 }
 
 impl Scenario {
-    /// Reads and checks a scenario file. Parameter paths are made relative to its folder.
-    /// The building's wall (the vertical plane through the target, facing the launch point)
-    /// with the window centred on the target, in the local NED frame whose origin is the
-    /// scenario's (paper-frame) origin. None unless target, launch point and window are given.
+    /// The building (see `facade_of`). None unless target, launch point and window are given.
     pub fn facade(&self) -> Option<Facade> {
-        let aim = ned_from_paper(self.target?.paper());
-        let launch = ned_from_paper(self.launch_point?.paper());
-        let window = self.window?;
-        let mut normal = launch - aim;
-        normal.z = 0.0;
-        normal.try_normalize(1e-9).map(|normal| Facade {
-            point: aim,
-            normal,
-            window_centre: aim,
-            window_width: window.width_m,
-            window_height: window.height_m,
-        })
+        facade_of(self.target?, self.launch_point?, self.window?)
     }
 
+    /// Reads and checks a scenario file. Parameter paths are made relative to its folder.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = crate::builtin::read(path).map_err(|source| ScenarioError::Io {
             file: path.into(),

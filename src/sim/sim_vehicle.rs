@@ -35,6 +35,30 @@ fn located(mut config: VehicleConfig, origin: GeoPoint) -> VehicleConfig {
     config
 }
 
+/// Fire attempts kept for observers (a flood of refused commands must not grow memory).
+const FIRE_JOURNAL_LEN: usize = 32;
+
+/// A fire command (MAVLink, mission or servo trigger) and what came of it. The training
+/// recorder reads these; `seq` counts every attempt since the vehicle started.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FireAttempt {
+    pub seq: u64,
+    pub time: SimTime,
+    pub result: Result<FiredRound, String>,
+}
+
+/// A round that left: the vehicle's true state at the launch and where the rocket went.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FiredRound {
+    pub round: u32,
+    /// Local NED, m; m/s; rad.
+    pub position: Vector3<f64>,
+    pub speed: f64,
+    pub tilt: f64,
+    /// None when no facade is defined (the shot is not scored).
+    pub impact: Option<Impact>,
+}
+
 /// Battery state (a simple coulomb counter).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Battery {
@@ -65,6 +89,9 @@ pub struct SimVehicle {
     motor_test: Option<MotorTest>,
     /// A SIM_SHOVE was started and SIM_SHOVE_TIME is to return to 0 when it ends.
     shove_started: bool,
+    /// The last FIRE_JOURNAL_LEN fire attempts, and how many there have been.
+    fire_journal: std::collections::VecDeque<FireAttempt>,
+    fire_attempts: u64,
 }
 
 impl SimVehicle {
@@ -109,6 +136,8 @@ impl SimVehicle {
             last_impact: None,
             motor_test: None,
             shove_started: false,
+            fire_journal: Default::default(),
+            fire_attempts: 0,
         })
     }
 
@@ -228,10 +257,37 @@ impl SimVehicle {
         self.last_impact.as_ref()
     }
 
+    /// The last fire attempts, oldest first (at most 32; `seq` numbers every attempt).
+    pub fn fire_journal(&self) -> impl Iterator<Item = &FireAttempt> {
+        self.fire_journal.iter()
+    }
+
     /// MAV_CMD_DO_FIRE_ROCKET: checks the interlocks, then separates the rocket (mass, centre
     /// of gravity, inertia; the controller is told), starts the friction pulse, and flies the
     /// rocket from the muzzle to the facade to score it.
     pub fn fire_rocket(&mut self) -> Result<(), Refusal> {
+        let result = self.try_fire();
+        self.fire_attempts += 1;
+        if self.fire_journal.len() == FIRE_JOURNAL_LEN {
+            self.fire_journal.pop_front();
+        }
+        self.fire_journal.push_back(FireAttempt {
+            seq: self.fire_attempts,
+            time: self.world.time(),
+            result: result.as_ref().map(|r| *r).map_err(|e| e.0.clone()),
+        });
+        result.map(|_| ())
+    }
+
+    fn try_fire(&mut self) -> Result<FiredRound, Refusal> {
+        let truth = *self.world.plant().state();
+        let fired = FiredRound {
+            round: 0,
+            position: truth.position,
+            speed: truth.velocity.norm(),
+            tilt: (truth.attitude * Vector3::z()).z.clamp(-1.0, 1.0).acos(),
+            impact: None,
+        };
         let estimate = self.world.estimate();
         let range = self
             .facade
@@ -266,7 +322,11 @@ impl SimVehicle {
                 "No target facade defined: impact not scored",
             );
         }
-        Ok(())
+        Ok(FiredRound {
+            round,
+            impact: self.facade.and(self.last_impact),
+            ..fired
+        })
     }
 
     /// MAV_CMD_DO_SET_SERVO: on the launcher's output at or above its PWM threshold this fires

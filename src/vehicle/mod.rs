@@ -10,8 +10,8 @@ mod mode;
 mod motor_test;
 
 pub use autopilot::{
-    Action, Autopilot, BatteryReading, Event, FlightSample, GuidedTarget, Health, Refusal,
-    Severity, Sticks,
+    Action, ActiveFailsafes, Autopilot, BatteryReading, Event, FlightSample, GuidedTarget, Health,
+    Refusal, Severity, Sticks,
 };
 pub use geo::{GeoPoint, LocalFrame};
 pub use land_detector::LandDetector;

@@ -24,6 +24,8 @@ pub struct Gcs {
     /// Everything the vehicle sent to this link since the last `take`.
     pub inbox: Vec<MavMessage>,
     pub state_dir: tempfile::TempDir,
+    /// A session recorder, fed as the real loop feeds it: every frame and every step.
+    pub recorder: Option<firedrone_sitl::record::Recorder>,
 }
 
 pub fn params_file() -> PathBuf {
@@ -64,12 +66,16 @@ impl Gcs {
             seq: 0,
             inbox: Vec::new(),
             state_dir,
+            recorder: None,
         }
     }
 
     /// Raw bytes from this GCS's link.
     pub fn send_bytes(&mut self, bytes: &[u8]) {
         for frame in split_datagram(bytes) {
+            if let Some(r) = self.recorder.as_mut() {
+                r.frame(&frame.raw, self.vehicle.time());
+            }
             self.core.handle(self.link, &frame, &mut self.vehicle);
         }
         self.collect();
@@ -83,6 +89,9 @@ impl Gcs {
 
     fn collect(&mut self) {
         for out in self.core.take_outgoing() {
+            if let Some(r) = self.recorder.as_mut() {
+                r.frame(&out.bytes, self.vehicle.time());
+            }
             if out.link == self.link {
                 for f in split_datagram(&out.bytes) {
                     if let Some(m) = f.message {
@@ -98,6 +107,9 @@ impl Gcs {
         let steps = (seconds * 1e6) as u64 / self.vehicle.config().sim.step_us;
         for i in 0..steps {
             self.vehicle.step();
+            if let Some(r) = self.recorder.as_mut() {
+                r.after_step(&mut self.vehicle);
+            }
             if i % 10 == 0 {
                 self.core.poll(&mut self.vehicle);
                 self.collect();

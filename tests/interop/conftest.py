@@ -257,7 +257,7 @@ class MavClient:
 
 class Sitl:
     def __init__(self, request, tmp_dir: Path, speedup: str, state_dir: Path | None,
-                 wipe: bool, extra_out: int, label: str):
+                 wipe: bool, extra_out: int, label: str, extra_args=()):
         self.request = request
         self.tmp = tmp_dir
         self.speedup = speedup
@@ -272,6 +272,7 @@ class Sitl:
         self.stderr_path = tmp_dir / f"sitl-{label}.stderr.log"
         self.wipe = wipe
         self.label = label
+        self.extra_args = list(extra_args)
         self.proc: subprocess.Popen | None = None
         self.clients: list[MavClient] = []
 
@@ -287,7 +288,7 @@ class Sitl:
         argv += ["--speedup", str(self.speedup), "--state-dir", str(self.state_dir)]
         if self.wipe:
             argv.append("--wipe")
-        return argv
+        return argv + self.extra_args
 
     def log_text(self, limit: int = 20000) -> str:
         parts = []
@@ -446,13 +447,14 @@ def _watchdog(request, tmp_path):
 
 @pytest.fixture
 def sitl_factory(request, tmp_path):
-    """sitl_factory(speedup=None, state_dir=None, wipe=True, extra_out=0, label=None)."""
+    """sitl_factory(speedup=None, state_dir=None, wipe=True, extra_out=0, label=None,
+    extra_args=())."""
     started: list[Sitl] = []
     request.node._firedrone_sitls = started
 
-    def make(speedup=None, state_dir=None, wipe=True, extra_out=0, label=None):
+    def make(speedup=None, state_dir=None, wipe=True, extra_out=0, label=None, extra_args=()):
         s = Sitl(request, tmp_path, str(speedup or default_speedup(request)), state_dir, wipe,
-                 extra_out, label or f"sitl{len(started)}")
+                 extra_out, label or f"sitl{len(started)}", extra_args)
         started.append(s)
         s.start()
         return s

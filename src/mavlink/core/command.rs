@@ -351,7 +351,7 @@ impl MavlinkVehicle {
                 Ok(ACCEPTED)
             }
             246 => {
-                // PREFLIGHT_REBOOT_SHUTDOWN: p1 1 = reboot the autopilot
+                // PREFLIGHT_REBOOT_SHUTDOWN: p1 1 = reboot the autopilot, 2 = shut it down
                 match p[0] as i32 {
                     0 => Ok(ACCEPTED),
                     1 => {
@@ -359,6 +359,13 @@ impl MavlinkVehicle {
                             return Err(Refusal("Reboot: disarm first".into()));
                         }
                         self.reboot_requested = true;
+                        Ok(ACCEPTED)
+                    }
+                    2 => {
+                        if v.autopilot().is_armed() {
+                            return Err(Refusal("Shutdown: disarm first".into()));
+                        }
+                        self.shutdown_requested = true;
                         Ok(ACCEPTED)
                     }
                     _ => Ok(MavResult::MAV_RESULT_UNSUPPORTED),

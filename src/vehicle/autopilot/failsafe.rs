@@ -23,6 +23,15 @@ pub(super) struct FailsafeState {
     fence: bool,
 }
 
+/// Which failsafes are active now, for observers (the training recorder).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ActiveFailsafes {
+    pub gcs: bool,
+    pub battery: bool,
+    pub fence: bool,
+    pub ekf: bool,
+}
+
 /// Battery readings for the failsafe.
 #[derive(Clone, Copy, Debug)]
 pub struct BatteryReading {
@@ -44,6 +53,17 @@ impl Autopilot {
     pub fn failsafe_active(&self) -> bool {
         let f = &self.failsafe_state;
         f.gcs || f.batt_low || f.batt_critical || f.fence
+    }
+
+    /// Each failsafe's state (the EKF's too).
+    pub fn active_failsafes(&self) -> ActiveFailsafes {
+        let f = &self.failsafe_state;
+        ActiveFailsafes {
+            gcs: f.gcs,
+            battery: f.batt_low || f.batt_critical,
+            fence: f.fence,
+            ekf: self.ekf_failsafe(),
+        }
     }
 
     /// Checks the battery against BATT_LOW_* and BATT_CRT_* (called every step).

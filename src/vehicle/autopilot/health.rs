@@ -69,6 +69,8 @@ pub(super) struct HealthState {
     /// 1 Hz low-pass of the acceleration (crash check), m/s².
     accel_filtered: nalgebra::Vector3<f64>,
     crash_since: Option<SimTime>,
+    /// How often the crash check has disarmed the vehicle.
+    crashes: u32,
     thrust_loss_since: Option<SimTime>,
     thrust_loss_reported: bool,
 }
@@ -92,6 +94,11 @@ impl Autopilot {
     /// Whether the EKF failsafe is active.
     pub fn ekf_failsafe(&self) -> bool {
         self.health_state.ekf_failsafe
+    }
+
+    /// How often the crash check (FS_CRASH_CHECK) has disarmed the vehicle.
+    pub fn crash_disarms(&self) -> u32 {
+        self.health_state.crashes
     }
 
     /// Whether the pre-arm checks on the sensors and estimate pass now (SYS_STATUS's
@@ -213,6 +220,7 @@ impl Autopilot {
             let since = *s.crash_since.get_or_insert(now);
             if now.micros_since(since) as f64 * 1e-6 >= CRASH_SECONDS {
                 s.crash_since = None;
+                s.crashes += 1;
                 self.armed = false;
                 self.takeoff_pending = false;
                 self.say(Severity::Emergency, "Crash: Disarming");

@@ -10,8 +10,8 @@ mod pilot;
 use nalgebra::{Vector2, Vector3};
 
 use self::auto::AutoRun;
-pub use self::failsafe::BatteryReading;
 use self::failsafe::FailsafeState;
+pub use self::failsafe::{ActiveFailsafes, BatteryReading};
 use self::health::HealthState;
 pub use self::health::{FlightSample, Health};
 use self::pilot::PilotInput;

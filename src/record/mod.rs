@@ -1,0 +1,414 @@
+//! `--record DIR`: the session's files, written as it happens so that a killed process leaves
+//! them readable up to the last loop turn:
+//!
+//! - `flight.tlog`: every MAVLink frame in and out, each after an 8-byte big-endian µs
+//!   timestamp (MAVProxy's format);
+//! - `flight.csv`: the headless flight log's columns at 100 Hz of simulated time;
+//! - `session.jsonl`: the training session's journal (`crate::training::Session`), one JSON
+//!   line per happening;
+//! - on a clean end, `debrief.json` and `debrief.html`, rebuilt from those files exactly as
+//!   `firedrone-sitl debrief DIR` rebuilds them.
+//!
+//! The I/O edge of training: the session and the debrief are pure; this owns the files.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+
+use crate::control::{Setpoint, YawTarget};
+use crate::debrief::build::{Sources, build};
+use crate::debrief::{JournalLine, Sample};
+use crate::frames::{paper_from_ned, paper_yaw_from_ned_heading};
+use crate::params::ParamSet;
+use crate::sim::{FlightLog, LOG_INTERVAL_US, LoggedTarget, SimTime, SimVehicle};
+use crate::training::{Session, TrainingTask};
+
+pub const TLOG: &str = "flight.tlog";
+pub const CSV: &str = "flight.csv";
+pub const JOURNAL: &str = "session.jsonl";
+pub const DEBRIEF_JSON: &str = "debrief.json";
+pub const DEBRIEF_HTML: &str = "debrief.html";
+
+/// Which clock stamps the tlog's frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TlogClock {
+    /// Wall-clock µs since the Unix epoch (at `--speedup 1`, as MAVProxy stamps).
+    Wall,
+    /// The session's wall-clock start plus the simulated time since then: a replay runs at
+    /// simulated pace, and the stamps agree with flight.csv and the debrief at any speedup.
+    Simulated,
+}
+
+/// Why a recorded session ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EndReason {
+    /// Ctrl-C or SIGTERM.
+    Signal,
+    /// The training session is over (the vehicle flew, landed and disarmed).
+    SessionOver,
+    /// PREFLIGHT_REBOOT_SHUTDOWN: shut down.
+    Shutdown,
+    /// PREFLIGHT_REBOOT_SHUTDOWN: reboot (a recorded session ends with the vehicle's power).
+    Reboot,
+}
+
+impl EndReason {
+    pub fn word(self) -> &'static str {
+        match self {
+            EndReason::Signal => "signal",
+            EndReason::SessionOver => "session_over",
+            EndReason::Shutdown => "shutdown",
+            EndReason::Reboot => "reboot",
+        }
+    }
+}
+
+fn unix_now_us() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_micros() as u64)
+}
+
+fn create(dir: &Path, name: &str) -> Result<BufWriter<File>, String> {
+    let path = dir.join(name);
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&path)
+        .map_err(|e| format!("{}: cannot create: {e}", path.display()))?;
+    Ok(BufWriter::with_capacity(64 * 1024, file))
+}
+
+/// A session being recorded.
+pub struct Recorder {
+    dir: PathBuf,
+    tlog: BufWriter<File>,
+    csv: FlightLog<BufWriter<File>>,
+    journal: BufWriter<File>,
+    session: Session,
+    clock: TlogClock,
+    start_unix_us: u64,
+    start_sim: SimTime,
+    last_stamp: u64,
+    next_sample: SimTime,
+    lines: Vec<JournalLine>,
+    /// The first write error (recording then stops; the vehicle flies on).
+    failed: Option<String>,
+}
+
+impl Recorder {
+    /// Starts recording into `dir`, which must not exist or must be empty: a session is never
+    /// written over another.
+    pub fn create(
+        dir: &Path,
+        task: Option<TrainingTask>,
+        vehicle: &mut SimVehicle,
+        clock: TlogClock,
+    ) -> Result<Self, String> {
+        if dir.exists() {
+            let mut entries = std::fs::read_dir(dir)
+                .map_err(|e| format!("--record {}: cannot read: {e}", dir.display()))?;
+            if entries.next().is_some() {
+                return Err(format!(
+                    "--record {}: the folder exists and is not empty; a recorded session is never \
+                     overwritten: choose a new folder",
+                    dir.display()
+                ));
+            }
+        }
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("--record {}: cannot create: {e}", dir.display()))?;
+        let defaults =
+            ParamSet::load(&[crate::builtin::DEFAULT_PARAMS]).map_err(|e| e.to_string())?;
+        let start_unix_us = unix_now_us();
+        let (session, start) = Session::start(task, vehicle, &defaults, start_unix_us);
+        let csv = FlightLog::new(create(dir, CSV)?)
+            .map_err(|e| format!("{}: {e}", dir.join(CSV).display()))?;
+        let mut recorder = Recorder {
+            dir: dir.into(),
+            tlog: create(dir, TLOG)?,
+            csv,
+            journal: create(dir, JOURNAL)?,
+            session,
+            clock,
+            start_unix_us,
+            start_sim: vehicle.time(),
+            last_stamp: 0,
+            next_sample: vehicle.time(),
+            lines: Vec::new(),
+            failed: None,
+        };
+        recorder.lines.push(start);
+        recorder.write_lines();
+        recorder.flush();
+        if let Some(e) = recorder.failed.take() {
+            return Err(e);
+        }
+        Ok(recorder)
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn fail(&mut self, what: &str, e: std::io::Error) {
+        if self.failed.is_none() {
+            let message = format!("{}: {what}: {e}; recording stopped", self.dir.display());
+            tracing::error!("{message}");
+            self.failed = Some(message);
+        }
+    }
+
+    /// The tlog's stamp for a frame now: never earlier than the last one.
+    fn stamp(&mut self, now: SimTime) -> u64 {
+        let t = match self.clock {
+            TlogClock::Wall => unix_now_us(),
+            TlogClock::Simulated => self.start_unix_us + now.micros_since(self.start_sim),
+        };
+        self.last_stamp = self.last_stamp.max(t);
+        self.last_stamp
+    }
+
+    /// One MAVLink frame, either direction, into the tlog.
+    pub fn frame(&mut self, bytes: &[u8], now: SimTime) {
+        if self.failed.is_some() {
+            return;
+        }
+        let stamp = self.stamp(now).to_be_bytes();
+        if let Err(e) = self
+            .tlog
+            .write_all(&stamp)
+            .and_then(|()| self.tlog.write_all(bytes))
+        {
+            self.fail(TLOG, e);
+        }
+    }
+
+    /// After every physics step: every 10 ms of simulated time, a flight.csv row and a look by
+    /// the training session (which may set parameters: its scheduled events).
+    pub fn after_step(&mut self, vehicle: &mut SimVehicle) {
+        if vehicle.time() < self.next_sample {
+            return;
+        }
+        self.next_sample = vehicle.time().after_micros(LOG_INTERVAL_US);
+        if self.failed.is_none()
+            && let Err(e) = self.csv.row(vehicle.world(), &logged_target(vehicle))
+        {
+            self.fail(CSV, e);
+        }
+        let mut out = Vec::new();
+        self.session.observe(vehicle, &mut out);
+        if !out.is_empty() {
+            self.lines.extend(out);
+            self.write_lines();
+        }
+    }
+
+    fn write_lines(&mut self) {
+        if self.failed.is_some() {
+            return;
+        }
+        for line in std::mem::take(&mut self.lines) {
+            let text = serde_json::to_string(&line).expect("journal lines serialise");
+            if let Err(e) = writeln!(self.journal, "{text}") {
+                self.fail(JOURNAL, e);
+                return;
+            }
+        }
+    }
+
+    /// End of a loop turn: everything written so far reaches the files (one write each).
+    pub fn flush(&mut self) {
+        if self.failed.is_some() {
+            return;
+        }
+        if let Err(e) = self.tlog.flush() {
+            self.fail(TLOG, e);
+        }
+        if let Err(e) = self.journal.flush() {
+            self.fail(JOURNAL, e);
+        }
+        if let Err(e) = self.csv.flush() {
+            self.fail(CSV, e);
+        }
+    }
+
+    /// Whether the training session is over (then the vehicle stops).
+    pub fn is_over(&self) -> bool {
+        self.session.is_over()
+    }
+
+    /// Closes the session: the end line, every file flushed, then the debrief built from the
+    /// files. Returns the debrief's path.
+    pub fn finish(mut self, vehicle: &SimVehicle, reason: EndReason) -> Result<PathBuf, String> {
+        self.lines.push(self.session.end(vehicle, reason.word()));
+        self.write_lines();
+        self.flush();
+        if let Some(e) = self.failed.take() {
+            return Err(e);
+        }
+        let dir = self.dir.clone();
+        drop(self);
+        rebuild(&dir)?;
+        Ok(dir.join(DEBRIEF_HTML))
+    }
+}
+
+/// What flight.csv shows as the target: a position setpoint, or where the vehicle is.
+fn logged_target(vehicle: &SimVehicle) -> LoggedTarget {
+    let s = vehicle.world().plant().state();
+    let setpoint = vehicle.world().setpoint();
+    let position = match setpoint {
+        Setpoint::Position { position, .. } => *position,
+        _ => s.position,
+    };
+    let heading = match setpoint.yaw() {
+        YawTarget::Heading(h) => h,
+        YawTarget::Rate(_) => crate::control::heading_of(&s.attitude),
+    };
+    LoggedTarget {
+        position_paper: paper_from_ned(position),
+        yaw_paper_deg: paper_yaw_from_ned_heading(heading).to_degrees(),
+    }
+}
+
+/// The journal's lines; a line that does not parse (the last one of a killed process) is
+/// skipped. None when there is no journal.
+fn read_journal(dir: &Path) -> Result<Option<Vec<JournalLine>>, String> {
+    let path = dir.join(JOURNAL);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+    };
+    Ok(Some(
+        text.lines()
+            .filter_map(|l| serde_json::from_str(l).ok())
+            .collect(),
+    ))
+}
+
+/// flight.csv's rows as samples (None when there is no flight.csv). Rows that do not parse
+/// (a killed process's last) are skipped.
+fn read_samples(dir: &Path) -> Result<Option<Vec<Sample>>, String> {
+    let path = dir.join(CSV);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+    };
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name);
+    let (Some(t), Some(x), Some(y), Some(z), Some(vx), Some(vy), Some(vz), Some(roll), Some(pitch)) = (
+        col("t_s"),
+        col("x_m"),
+        col("y_m"),
+        col("z_m"),
+        col("vx_mps"),
+        col("vy_mps"),
+        col("vz_mps"),
+        col("roll_deg"),
+        col("pitch_deg"),
+    ) else {
+        return Err(format!(
+            "{}: not a flight log (columns missing)",
+            path.display()
+        ));
+    };
+    let mut samples = Vec::new();
+    for line in lines {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(|f| f.parse().unwrap_or(f64::NAN))
+            .collect();
+        if v.len() != header.len() || v.iter().any(|x| !x.is_finite()) {
+            continue;
+        }
+        let (r, p) = (v[roll].to_radians(), v[pitch].to_radians());
+        samples.push(Sample {
+            t_s: v[t],
+            x_m: v[x],
+            y_m: v[y],
+            z_m: v[z],
+            speed_mps: Vector3::new(v[vx], v[vy], v[vz]).norm(),
+            tilt_deg: (r.cos() * p.cos()).clamp(-1.0, 1.0).acos().to_degrees(),
+        });
+    }
+    Ok(Some(samples))
+}
+
+/// `firedrone-sitl debrief DIR`: debrief.json and debrief.html from the session's files (the
+/// journal and flight.csv; without them, what the tlog gives). Returns the debrief.
+pub fn rebuild(dir: &Path) -> Result<crate::debrief::Debrief, String> {
+    let mut files = Vec::new();
+    let journal = read_journal(dir)?;
+    let mut samples = read_samples(dir)?;
+    if journal.is_some() {
+        files.push(JOURNAL.to_string());
+    }
+    if samples.is_some() {
+        files.push(CSV.to_string());
+    }
+    let tlog_path = dir.join(TLOG);
+    let tlog = if journal.is_none() || samples.is_none() {
+        match std::fs::read(&tlog_path) {
+            Ok(bytes) => Some(crate::mavlink::tlog::read(&bytes)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(format!("{}: cannot read: {e}", tlog_path.display())),
+        }
+    } else {
+        None
+    };
+    let (lines, duration) = match (journal, tlog) {
+        (Some(lines), tlog) => {
+            if samples.is_none()
+                && let Some(t) = tlog
+            {
+                // The tlog's times count from its first frame; the journal's from its start.
+                let offset = match (lines.first(), t.lines.first()) {
+                    (Some(JournalLine::Start(j)), Some(JournalLine::Start(s))) => {
+                        (s.start_unix_us as f64 - j.start_unix_us as f64) * 1e-6
+                    }
+                    _ => 0.0,
+                };
+                files.push(TLOG.to_string());
+                samples = Some(
+                    t.samples
+                        .into_iter()
+                        .map(|s| Sample {
+                            t_s: s.t_s + offset,
+                            ..s
+                        })
+                        .collect(),
+                );
+            }
+            (lines, None)
+        }
+        (None, Some(t)) => {
+            files.push(TLOG.to_string());
+            if samples.is_none() {
+                samples = Some(t.samples);
+            }
+            (t.lines, Some(t.duration_s))
+        }
+        (None, None) => {
+            return Err(format!(
+                "{}: no recorded session here (no {JOURNAL}, {TLOG} or {CSV})",
+                dir.display()
+            ));
+        }
+    };
+    let samples = samples.unwrap_or_default();
+    let duration_s = duration.or_else(|| samples.last().map(|s| s.t_s));
+    let debrief = build(&lines, Sources { files, duration_s });
+    let json = serde_json::to_string_pretty(&debrief).expect("the debrief serialises");
+    let html = crate::debrief::html::render(&debrief, &samples)?;
+    for (name, text) in [(DEBRIEF_JSON, json.as_str()), (DEBRIEF_HTML, html.as_str())] {
+        crate::link::write_atomically(&dir.join(name), text)
+            .map_err(|e| format!("{}: cannot write: {e}", dir.join(name).display()))?;
+    }
+    Ok(debrief)
+}

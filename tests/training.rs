@@ -1,0 +1,437 @@
+//! Recorded training sessions, sans-IO: the shipped paper task flown through the MAVLink core
+//! in virtual time with a recorder attached as the real loop attaches it; the journal, the
+//! score and the debrief checked with numbers.
+#![allow(deprecated)]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::gcs::Gcs;
+use firedrone_sitl::debrief::Debrief;
+use firedrone_sitl::mavlink::dialect::*;
+use firedrone_sitl::record::{self, EndReason, Recorder, TlogClock};
+use firedrone_sitl::training::TrainingTask;
+
+const FIRE: u16 = 50000;
+const ARM_LAUNCHER: u16 = 50001;
+const ACCEPTED: u8 = 0;
+const DENIED: u8 = 2;
+const GUIDED: u32 = 4;
+const LAND: u32 = 9;
+/// The paper task's launch point, local NED (paper (0, 0, 32)).
+const LAUNCH_POINT: [f32; 3] = [0.0, 0.0, -32.0];
+/// Facing the window 3 m west.
+const WEST: f32 = -std::f32::consts::FRAC_PI_2;
+/// SET_POSITION_TARGET: position and yaw only.
+const POSITION_AND_YAW: u16 = 0x09F8;
+
+fn task(name: &str) -> TrainingTask {
+    TrainingTask::load(&firedrone_sitl::builtin::training(name)).expect("shipped task loads")
+}
+
+fn recorded(dir: &Path, task: TrainingTask) -> Gcs {
+    let mut g = Gcs::real_world();
+    g.recorder = Some(
+        Recorder::create(dir, Some(task), &mut g.vehicle, TlogClock::Simulated)
+            .expect("recorder starts"),
+    );
+    g
+}
+
+/// Take off in GUIDED to `alt` m above home.
+fn take_off(g: &mut Gcs, alt: f32) {
+    g.run(1.0); // the GPS's first fix
+    assert_eq!(g.set_mode(GUIDED), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(g.arm(), MavResult::MAV_RESULT_ACCEPTED);
+    assert_eq!(
+        g.command(
+            MavCmd::MAV_CMD_NAV_TAKEOFF,
+            [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, alt]
+        ),
+        MavResult::MAV_RESULT_ACCEPTED
+    );
+}
+
+/// To the launch point facing the window, and steady there after the crosswind rose.
+fn to_the_launch_point(g: &mut Gcs) {
+    assert!(
+        g.run_until(60.0, |v| -v.estimate().position.z > 25.0)
+            .is_some()
+    );
+    g.local_target(
+        MavFrame::MAV_FRAME_LOCAL_NED,
+        POSITION_AND_YAW,
+        LAUNCH_POINT,
+        [0.0; 3],
+        WEST,
+    );
+    assert!(
+        g.run_until(60.0, |v| {
+            let e = v.estimate();
+            (e.position - nalgebra::Vector3::new(0.0, 0.0, -32.0)).norm() < 0.3
+                && e.velocity.norm() < 0.2
+        })
+        .is_some(),
+        "never steady at the launch point: {:?}",
+        g.position()
+    );
+    g.run(12.0); // the crosswind rises 5 s after arrival; let the hold settle in it
+}
+
+fn land_and_finish(g: &mut Gcs, dir: &Path) -> Debrief {
+    assert_eq!(g.set_mode(LAND), MavResult::MAV_RESULT_ACCEPTED);
+    let over = g.run_until(120.0, |_| false);
+    assert!(over.is_none());
+    assert!(
+        g.recorder.as_ref().unwrap().is_over(),
+        "the session ends once landed and disarmed (armed {}, landed {})",
+        g.vehicle.autopilot().is_armed(),
+        g.vehicle.is_landed()
+    );
+    let page = g
+        .recorder
+        .take()
+        .unwrap()
+        .finish(&g.vehicle, EndReason::SessionOver)
+        .expect("debrief written");
+    assert_eq!(page, dir.join("debrief.html"));
+    let json = std::fs::read_to_string(dir.join("debrief.json")).unwrap();
+    serde_json::from_str(&json).expect("debrief.json parses as the documented schema")
+}
+
+fn fire(g: &mut Gcs) -> u8 {
+    g.command_id(FIRE, [0.0; 7], 0)
+}
+
+fn arm_launcher(g: &mut Gcs) -> u8 {
+    g.command_id(ARM_LAUNCHER, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)
+}
+
+fn new_dir() -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("session");
+    (root, dir)
+}
+
+#[test]
+fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    take_off(&mut g, 32.0);
+    to_the_launch_point(&mut g);
+    assert_eq!(arm_launcher(&mut g), ACCEPTED);
+    g.run(1.0);
+    assert_eq!(fire(&mut g), ACCEPTED);
+    g.run(3.0);
+    let d = land_and_finish(&mut g, &dir);
+
+    let score = d.score.as_ref().expect("a training task is scored");
+    assert_eq!(score.points, 100.0, "{:?}", score.deductions);
+    assert!(d.violations.is_empty(), "{:?}", d.violations);
+    assert_eq!(d.shots.len(), 1);
+    let shot = &d.shots[0];
+    assert_eq!(shot.result, "through_window");
+    // Inside the 1.2 m × 1.0 m window, in a 3 m/s crosswind.
+    assert!(shot.miss_m.unwrap() < 0.5, "miss {:?}", shot.miss_m);
+    assert!(shot.speed_mps < 0.5 && shot.tilt_deg < 10.0, "{shot:?}");
+    assert!(shot.from_launch_point_m.unwrap() < 0.5, "{shot:?}");
+    let (right, up) = (shot.impact_right_m.unwrap(), shot.impact_up_m.unwrap());
+    assert!((right.hypot(up) - shot.miss_m.unwrap()).abs() < 1e-6);
+    // The scheduled crosswind, 5 s after the vehicle reached the launch point.
+    let wind: Vec<_> = d.events.iter().filter(|e| e.kind == "instructor").collect();
+    assert_eq!(wind.len(), 1, "{:?}", d.events);
+    assert_eq!(wind[0].set.get("SIM_WIND_SPD"), Some(&3.0));
+    assert!(wind[0].text.contains("crosswind"), "{}", wind[0].text);
+    let reached = d
+        .timeline
+        .iter()
+        .find(|e| e.kind == "fire")
+        .map(|e| e.t_s)
+        .unwrap();
+    assert!(wind[0].t_s < reached, "the wind rose before the shot");
+    // The timeline in order: mode, arming, take-off, launcher, fire, LAND, landing, disarm.
+    let kinds: Vec<&str> = d.timeline.iter().map(|e| e.kind.as_str()).collect();
+    for k in [
+        "mode",
+        "armed",
+        "airborne",
+        "launcher_armed",
+        "fire",
+        "landed",
+        "disarmed",
+    ] {
+        assert!(kinds.contains(&k), "{k} missing from {kinds:?}");
+    }
+    assert!(d.timeline.windows(2).all(|w| w[0].t_s <= w[1].t_s));
+    assert_eq!(d.session.end, "session_over");
+    assert_eq!(d.session.task.as_ref().unwrap().name, "paper");
+    assert!(d.session.duration_s > 30.0 && d.session.duration_s < 240.0);
+    // flight.csv at 100 Hz of simulated time.
+    let csv = std::fs::read_to_string(dir.join("flight.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    let expected = (d.session.duration_s * 100.0) as usize;
+    assert!(
+        rows.abs_diff(expected) <= 2,
+        "{rows} rows for {} s",
+        d.session.duration_s
+    );
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        firedrone_sitl::sim::COLUMNS.join(",")
+    );
+
+    // `firedrone-sitl debrief DIR` gives the same debrief from the files.
+    let json_before = std::fs::read_to_string(dir.join("debrief.json")).unwrap();
+    let rebuilt = record::rebuild(&dir).unwrap();
+    assert_eq!(rebuilt, d);
+    assert_eq!(
+        std::fs::read_to_string(dir.join("debrief.json")).unwrap(),
+        json_before
+    );
+}
+
+#[test]
+fn a_session_that_breaks_two_rules_loses_their_points() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    take_off(&mut g, 32.0);
+    // Rule 1: the launcher armed on the way up, 20 m below the launch point (20 points).
+    assert!(
+        g.run_until(30.0, |v| -v.estimate().position.z > 10.0)
+            .is_some()
+    );
+    assert_eq!(arm_launcher(&mut g), ACCEPTED);
+    // Rule 2: fire while climbing: refused by the speed interlock (10 points).
+    assert_eq!(fire(&mut g), DENIED);
+    to_the_launch_point(&mut g);
+    assert_eq!(fire(&mut g), ACCEPTED);
+    g.run(3.0);
+    let d = land_and_finish(&mut g, &dir);
+
+    let score = d.score.as_ref().unwrap();
+    assert_eq!(score.points, 70.0, "{:?}", score.deductions);
+    let rules: Vec<(&str, u32, f64)> = score
+        .deductions
+        .iter()
+        .map(|x| (x.rule.as_str(), x.count, x.points))
+        .collect();
+    assert_eq!(
+        rules,
+        vec![("launcher_armed_away", 1, 20.0), ("fire_refused", 1, 10.0)]
+    );
+    let away = d
+        .violations
+        .iter()
+        .find(|v| v.rule == "launcher_armed_away")
+        .unwrap();
+    assert!(away.text.contains("from the launch point"), "{}", away.text);
+    let refused = d
+        .timeline
+        .iter()
+        .find(|e| e.kind == "fire_refused")
+        .unwrap();
+    assert!(refused.text.contains("LNCH_MAX_SPD"), "{}", refused.text);
+    assert!(score.deductions[1].reason.contains("LNCH_MAX_SPD"));
+    assert_eq!(d.shots.len(), 1);
+    assert_eq!(d.shots[0].result, "through_window");
+}
+
+#[test]
+fn the_instructors_live_sim_changes_are_events_and_the_sessions_own_are_not_repeated() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper-windy-gps-loss"));
+    g.run(0.5);
+    // Live, from a GCS: SIM_WIND_DIR (an instructor event), and a non-SIM parameter (not one).
+    assert!(g.set_param("SIM_WIND_DIR", 90.0));
+    assert!(g.set_param("WPNAV_SPEED", 400.0));
+    assert!(g.set_param("SIM_GPS1_ENABLE", 1.0)); // unchanged: nothing to log
+    g.run(0.5);
+    g.recorder
+        .take()
+        .unwrap()
+        .finish(&g.vehicle, EndReason::Signal)
+        .unwrap();
+    let d = record::rebuild(&dir).unwrap();
+    let scheduled: Vec<_> = d.events.iter().filter(|e| e.kind == "instructor").collect();
+    assert_eq!(
+        scheduled.len(),
+        1,
+        "only the at_s = 0 event is due: {:?}",
+        d.events
+    );
+    assert_eq!(scheduled[0].set.get("SIM_WIND_SPD"), Some(&6.0));
+    let live: Vec<_> = d
+        .events
+        .iter()
+        .filter(|e| e.kind == "instructor_live")
+        .collect();
+    assert_eq!(live.len(), 1, "{live:?}");
+    assert_eq!(live[0].text, "SIM_WIND_DIR = 90");
+    assert!((live[0].t_s - 0.5).abs() < 0.05, "{}", live[0].t_s);
+    assert_eq!(d.session.end, "signal");
+    // The session never flew: no shot, the not_fired rule is judged at the end.
+    assert_eq!(d.score.as_ref().unwrap().points, 40.0);
+}
+
+#[test]
+fn a_recording_never_overwrites_a_folder_that_has_anything_in_it() {
+    let (_root, dir) = new_dir();
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("flight.tlog"), b"an earlier session").unwrap();
+    let mut g = Gcs::real_world();
+    let err = Recorder::create(&dir, None, &mut g.vehicle, TlogClock::Wall)
+        .err()
+        .expect("refused");
+    assert!(
+        err.contains("not empty") && err.contains("session"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(dir.join("flight.tlog")).unwrap(),
+        b"an earlier session"
+    );
+    // An empty folder is fine.
+    let empty = dir.with_file_name("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    assert!(Recorder::create(&empty, None, &mut g.vehicle, TlogClock::Wall).is_ok());
+}
+
+#[test]
+fn the_tlog_holds_every_frame_both_ways_with_non_decreasing_stamps() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    g.run(1.0);
+    assert_eq!(g.set_mode(GUIDED), MavResult::MAV_RESULT_ACCEPTED);
+    g.run(1.0);
+    let rec = g.recorder.take().unwrap();
+    rec.finish(&g.vehicle, EndReason::Signal).unwrap();
+    let bytes = std::fs::read(dir.join("flight.tlog")).unwrap();
+    let (mut at, mut last, mut from_gcs, mut from_vehicle) = (0, 0u64, 0, 0);
+    while at + 8 < bytes.len() {
+        let stamp = u64::from_be_bytes(bytes[at..at + 8].try_into().unwrap());
+        assert!(stamp >= last, "stamp {stamp} after {last}");
+        last = stamp;
+        let frames = firedrone_sitl::mavlink::codec::split_datagram(&bytes[at + 8..]);
+        let f = frames.first().expect("a frame after every stamp");
+        match f.system_id {
+            255 => from_gcs += 1,
+            1 => from_vehicle += 1,
+            other => panic!("frame from system {other}"),
+        }
+        at += 8 + f.raw.len();
+    }
+    assert_eq!(at, bytes.len(), "the tlog ends on a frame");
+    assert!(
+        from_gcs >= 1 && from_vehicle > 20,
+        "{from_gcs} in, {from_vehicle} out"
+    );
+    // Simulated clock: 2 s of session, stamps 2 s apart at most.
+    let first = u64::from_be_bytes(bytes[..8].try_into().unwrap());
+    assert!(
+        last - first <= 2_000_000 && last - first > 1_800_000,
+        "{}",
+        last - first
+    );
+}
+
+#[test]
+fn the_binary_refuses_a_bad_training_file_naming_file_key_and_value_and_starts_nothing() {
+    let root = tempfile::tempdir().unwrap();
+    let bad = root.path().join("bad.toml");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/params/training/paper.toml"
+    ))
+    .unwrap()
+    .replace("penalty = 40", "penalty = 400");
+    std::fs::write(&bad, text).unwrap();
+    let dir = root.path().join("session");
+    let out = common::sitl::run_command(root.path())
+        .arg("--training")
+        .arg(&bad)
+        .arg("--record")
+        .arg(&dir)
+        .arg("--listen=tcp:127.0.0.1:0")
+        .arg("--out=none")
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&bad.display().to_string())
+            && err.contains("`rules[2].penalty` = 400")
+            && err.contains("0–100"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing starts: no session folder");
+    // An unknown task name lists the shipped ones.
+    let out = common::sitl::run_command(root.path())
+        .args(["--training", "no-such-task", "--out=none"])
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("paper, paper-windy-gps-loss"), "{err}");
+}
+
+#[test]
+fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("session");
+    let port = common::sitl::free_port();
+    let child = common::sitl::run_command(root.path())
+        .arg("--record")
+        .arg(&dir)
+        .arg(format!("--listen=udp:127.0.0.1:{port}"))
+        .arg("--out=none")
+        .arg("--speedup=5")
+        .spawn()
+        .unwrap();
+    let mut sitl = common::sitl::Sitl(child);
+    let client = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    client.connect(("127.0.0.1", port)).unwrap();
+    let hb = firedrone_sitl::mavlink::codec::encode(
+        255,
+        190,
+        0,
+        &MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            mavtype: MavType::MAV_TYPE_GCS,
+            autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+            ..Default::default()
+        }),
+    );
+    let start = std::time::Instant::now();
+    while start.elapsed() < std::time::Duration::from_secs(2) {
+        let _ = client.send(&hb);
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    // SIGTERM, as a service manager or `kill` sends it.
+    let pid = sitl.0.id().to_string();
+    assert!(
+        std::process::Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let status = sitl.0.wait().unwrap();
+    assert!(status.success(), "a clean end exits 0: {status:?}");
+    let d: Debrief =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("debrief.json")).unwrap()).unwrap();
+    assert_eq!(d.session.end, "signal");
+    assert!(d.score.is_none(), "no task, no score");
+    // About 2 wall seconds at 5x: 10 simulated seconds (generous bounds for a loaded machine).
+    assert!(
+        d.session.duration_s > 3.0 && d.session.duration_s < 60.0,
+        "{}",
+        d.session.duration_s
+    );
+    let html = std::fs::read_to_string(dir.join("debrief.html")).unwrap();
+    assert!(html.len() > 100);
+    // Simulated-clock stamps at 5x: the tlog spans the simulated duration, not the wall's.
+    let tlog = std::fs::read(dir.join("flight.tlog")).unwrap();
+    let first = u64::from_be_bytes(tlog[..8].try_into().unwrap());
+    assert!(first > 1_700_000_000_000_000, "µs since the Unix epoch");
+}
