@@ -5,7 +5,9 @@
 
 mod common;
 
+use std::net::UdpSocket;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use common::gcs::Gcs;
 use firedrone_sitl::debrief::Debrief;
@@ -376,37 +378,51 @@ fn the_binary_refuses_a_bad_training_file_naming_file_key_and_value_and_starts_n
     assert!(err.contains("paper, paper-windy-gps-loss"), "{err}");
 }
 
-#[test]
-fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
+/// The binary recording into `root/session`, with a UDP client on its listening port.
+fn recording_binary(extra: &[&str]) -> (tempfile::TempDir, PathBuf, common::sitl::Sitl, UdpSocket) {
     let root = tempfile::tempdir().unwrap();
     let dir = root.path().join("session");
     let port = common::sitl::free_port();
     let child = common::sitl::run_command(root.path())
+        .args(extra)
         .arg("--record")
         .arg(&dir)
         .arg(format!("--listen=udp:127.0.0.1:{port}"))
         .arg("--out=none")
-        .arg("--speedup=5")
         .spawn()
         .unwrap();
-    let mut sitl = common::sitl::Sitl(child);
-    let client = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let client = UdpSocket::bind("127.0.0.1:0").unwrap();
     client.connect(("127.0.0.1", port)).unwrap();
-    let hb = firedrone_sitl::mavlink::codec::encode(
-        255,
-        190,
-        0,
-        &MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-            mavtype: MavType::MAV_TYPE_GCS,
-            autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
-            ..Default::default()
-        }),
+    (root, dir, common::sitl::Sitl(child), client)
+}
+
+/// Sends `msg` until the vehicle answers with what `pred` accepts (the first may arrive
+/// before it listens).
+fn until_answered(client: &UdpSocket, msg: MavMessage, pred: impl Fn(&MavMessage) -> bool) -> bool {
+    let frame = firedrone_sitl::mavlink::codec::encode(255, 190, 0, &msg);
+    (0..40).any(|_| {
+        let _ = client.send(&frame);
+        common::sitl::udp_wait(client, Duration::from_millis(300), &pred)
+    })
+}
+
+fn debrief_of(dir: &Path) -> Debrief {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("debrief.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
+    let (_root, dir, mut sitl, client) = recording_binary(&["--speedup=5"]);
+    let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        mavtype: MavType::MAV_TYPE_GCS,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        ..Default::default()
+    });
+    assert!(
+        until_answered(&client, hb, |m| matches!(m, MavMessage::HEARTBEAT(_))),
+        "the vehicle never answered"
     );
-    let start = std::time::Instant::now();
-    while start.elapsed() < std::time::Duration::from_secs(2) {
-        let _ = client.send(&hb);
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
+    std::thread::sleep(Duration::from_secs(1));
     // SIGTERM, as a service manager or `kill` sends it.
     let pid = sitl.0.id().to_string();
     assert!(
@@ -418,20 +434,45 @@ fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
     );
     let status = sitl.0.wait().unwrap();
     assert!(status.success(), "a clean end exits 0: {status:?}");
-    let d: Debrief =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("debrief.json")).unwrap()).unwrap();
+    let d = debrief_of(&dir);
     assert_eq!(d.session.end, "signal");
     assert!(d.score.is_none(), "no task, no score");
-    // About 2 wall seconds at 5x: 10 simulated seconds (generous bounds for a loaded machine).
+    // At least a wall second at 5x: 5 simulated seconds (generous bounds for a loaded machine).
     assert!(
-        d.session.duration_s > 3.0 && d.session.duration_s < 60.0,
+        d.session.duration_s > 3.0 && d.session.duration_s < 120.0,
         "{}",
         d.session.duration_s
     );
     let html = std::fs::read_to_string(dir.join("debrief.html")).unwrap();
-    assert!(html.len() > 100);
-    // Simulated-clock stamps at 5x: the tlog spans the simulated duration, not the wall's.
+    assert!(html.contains("id=\"score\"") && html.contains("not scored"));
+    // Simulated-clock stamps at 5x, from the session's wall-clock start.
     let tlog = std::fs::read(dir.join("flight.tlog")).unwrap();
     let first = u64::from_be_bytes(tlog[..8].try_into().unwrap());
     assert!(first > 1_700_000_000_000_000, "µs since the Unix epoch");
+}
+
+#[test]
+fn preflight_shutdown_ends_a_recorded_session_with_its_debrief() {
+    let (_root, dir, mut sitl, client) = recording_binary(&["--training=paper", "--speedup=10"]);
+    let shutdown = MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        command: MavCmd::MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN,
+        param1: 2.0,
+        target_system: 1,
+        target_component: 1,
+        ..Default::default()
+    });
+    let accepted = until_answered(&client, shutdown, |m| {
+        matches!(m, MavMessage::COMMAND_ACK(a)
+            if a.command == MavCmd::MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN
+            && a.result == MavResult::MAV_RESULT_ACCEPTED)
+    });
+    assert!(accepted, "no accepted COMMAND_ACK");
+    let status = sitl.0.wait().unwrap();
+    assert!(status.success(), "{status:?}");
+    let d = debrief_of(&dir);
+    assert_eq!(d.session.end, "shutdown");
+    // The task's rules are judged: never fired.
+    let score = d.score.unwrap();
+    assert_eq!(score.points, 40.0, "{:?}", score.deductions);
+    assert_eq!(score.deductions[0].rule, "not_fired");
 }

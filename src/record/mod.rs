@@ -1,5 +1,5 @@
 //! `--record DIR`: the session's files, written as it happens so that a killed process leaves
-//! them readable up to the last loop turn:
+//! them readable, whole records only, up to the last flush (at most 10 ms of wall time ago):
 //!
 //! - `flight.tlog`: every MAVLink frame in and out, each after an 8-byte big-endian µs
 //!   timestamp (MAVProxy's format);
@@ -22,7 +22,7 @@ use crate::debrief::build::{Sources, build};
 use crate::debrief::{JournalLine, Sample};
 use crate::frames::{paper_from_ned, paper_yaw_from_ned_heading};
 use crate::params::ParamSet;
-use crate::sim::{FlightLog, LOG_INTERVAL_US, LoggedTarget, SimTime, SimVehicle};
+use crate::sim::{FlightLog, LOG_INTERVAL_US, LogRow, LoggedTarget, SimTime, SimVehicle};
 use crate::training::{Session, TrainingTask};
 
 pub const TLOG: &str = "flight.tlog";
@@ -30,6 +30,9 @@ pub const CSV: &str = "flight.csv";
 pub const JOURNAL: &str = "session.jsonl";
 pub const DEBRIEF_JSON: &str = "debrief.json";
 pub const DEBRIEF_HTML: &str = "debrief.html";
+
+/// The files are flushed at most this often (wall time).
+const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_millis(10);
 
 /// Which clock stamps the tlog's frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,11 +84,74 @@ fn create(dir: &Path, name: &str) -> Result<BufWriter<File>, String> {
     Ok(BufWriter::with_capacity(64 * 1024, file))
 }
 
+/// What the flight.csv writer thread is sent.
+enum CsvMessage {
+    /// The rows of a loop turn, then a flush.
+    Rows(Vec<LogRow>),
+}
+
+/// flight.csv, formatted and written on a thread of its own: at `--speedup max` the vehicle
+/// simulates about 1,700 s a second, 170,000 rows a second to format, which the link loop must
+/// not pay for. Rows go over in a batch per loop turn (one wake-up of the thread, not one a
+/// row). The channel is bounded: a writer that falls behind slows the loop, never loses rows.
+struct CsvWriter {
+    tx: Option<std::sync::mpsc::SyncSender<CsvMessage>>,
+    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
+}
+
+impl CsvWriter {
+    fn start(dir: &Path) -> Result<Self, String> {
+        let path = dir.join(CSV);
+        let mut log =
+            FlightLog::new(create(dir, CSV)?).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (tx, rx) = std::sync::mpsc::sync_channel::<CsvMessage>(64);
+        let thread = std::thread::Builder::new()
+            .name("flight.csv".into())
+            .spawn(move || {
+                for CsvMessage::Rows(rows) in rx {
+                    rows.iter()
+                        .try_for_each(|row| log.write(row))
+                        .and_then(|()| log.flush())
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                }
+                log.flush().map_err(|e| format!("{}: {e}", path.display()))
+            })
+            .map_err(|e| format!("cannot start the flight.csv writer: {e}"))?;
+        Ok(CsvWriter {
+            tx: Some(tx),
+            thread: Some(thread),
+        })
+    }
+
+    /// False once the writer has stopped (on a write error; `finish` says which).
+    fn send(&self, message: CsvMessage) -> bool {
+        self.tx.as_ref().is_some_and(|tx| tx.send(message).is_ok())
+    }
+
+    /// Every row written and flushed; the writer's error, if it had one.
+    fn finish(&mut self) -> Result<(), String> {
+        self.tx = None;
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(result)) => result,
+            Some(Err(_)) => Err("the flight.csv writer panicked".into()),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for CsvWriter {
+    fn drop(&mut self) {
+        let _ = self.finish();
+    }
+}
+
 /// A session being recorded.
 pub struct Recorder {
     dir: PathBuf,
     tlog: BufWriter<File>,
-    csv: FlightLog<BufWriter<File>>,
+    csv: CsvWriter,
+    /// flight.csv rows of this loop turn, not yet sent to the writer.
+    rows: Vec<LogRow>,
     journal: BufWriter<File>,
     session: Session,
     clock: TlogClock,
@@ -94,6 +160,7 @@ pub struct Recorder {
     last_stamp: u64,
     next_sample: SimTime,
     lines: Vec<JournalLine>,
+    last_flush: std::time::Instant,
     /// The first write error (recording then stops; the vehicle flies on).
     failed: Option<String>,
 }
@@ -124,12 +191,12 @@ impl Recorder {
             ParamSet::load(&[crate::builtin::DEFAULT_PARAMS]).map_err(|e| e.to_string())?;
         let start_unix_us = unix_now_us();
         let (session, start) = Session::start(task, vehicle, &defaults, start_unix_us);
-        let csv = FlightLog::new(create(dir, CSV)?)
-            .map_err(|e| format!("{}: {e}", dir.join(CSV).display()))?;
+        let csv = CsvWriter::start(dir)?;
         let mut recorder = Recorder {
             dir: dir.into(),
             tlog: create(dir, TLOG)?,
             csv,
+            rows: Vec::new(),
             journal: create(dir, JOURNAL)?,
             session,
             clock,
@@ -138,11 +205,12 @@ impl Recorder {
             last_stamp: 0,
             next_sample: vehicle.time(),
             lines: Vec::new(),
+            last_flush: std::time::Instant::now(),
             failed: None,
         };
         recorder.lines.push(start);
         recorder.write_lines();
-        recorder.flush();
+        recorder.flush_now();
         if let Some(e) = recorder.failed.take() {
             return Err(e);
         }
@@ -193,10 +261,9 @@ impl Recorder {
             return;
         }
         self.next_sample = vehicle.time().after_micros(LOG_INTERVAL_US);
-        if self.failed.is_none()
-            && let Err(e) = self.csv.row(vehicle.world(), &logged_target(vehicle))
-        {
-            self.fail(CSV, e);
+        if self.failed.is_none() {
+            self.rows
+                .push(LogRow::of(vehicle.world(), &logged_target(vehicle)));
         }
         let mut out = Vec::new();
         self.session.observe(vehicle, &mut out);
@@ -219,8 +286,18 @@ impl Recorder {
         }
     }
 
-    /// End of a loop turn: everything written so far reaches the files (one write each).
+    /// End of a loop turn: what was written reaches the files, at most every `FLUSH_EVERY` of
+    /// wall time (at full speed a turn lasts microseconds; a write each would cost more than
+    /// the recording). A killed process loses at most that much, and leaves whole records.
     pub fn flush(&mut self) {
+        if self.last_flush.elapsed() < FLUSH_EVERY {
+            return;
+        }
+        self.flush_now();
+    }
+
+    fn flush_now(&mut self) {
+        self.last_flush = std::time::Instant::now();
         if self.failed.is_some() {
             return;
         }
@@ -230,9 +307,22 @@ impl Recorder {
         if let Err(e) = self.journal.flush() {
             self.fail(JOURNAL, e);
         }
-        if let Err(e) = self.csv.flush() {
-            self.fail(CSV, e);
+        if !self.rows.is_empty()
+            && !self
+                .csv
+                .send(CsvMessage::Rows(std::mem::take(&mut self.rows)))
+        {
+            self.csv_failed();
         }
+    }
+
+    fn csv_failed(&mut self) {
+        let e = self
+            .csv
+            .finish()
+            .err()
+            .unwrap_or_else(|| "the writer stopped".into());
+        self.fail(CSV, std::io::Error::other(e));
     }
 
     /// Whether the training session is over (then the vehicle stops).
@@ -245,7 +335,10 @@ impl Recorder {
     pub fn finish(mut self, vehicle: &SimVehicle, reason: EndReason) -> Result<PathBuf, String> {
         self.lines.push(self.session.end(vehicle, reason.word()));
         self.write_lines();
-        self.flush();
+        self.flush_now();
+        if let Err(e) = self.csv.finish() {
+            self.fail(CSV, std::io::Error::other(e));
+        }
         if let Some(e) = self.failed.take() {
             return Err(e);
         }

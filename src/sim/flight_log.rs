@@ -48,21 +48,13 @@ pub struct LoggedTarget {
     pub yaw_paper_deg: f64,
 }
 
-pub struct FlightLog<W: Write> {
-    out: W,
-    line: String,
-}
+/// One row's numbers with their decimals, taken from the world at one moment (cheap); the
+/// formatting, which costs more, can then happen elsewhere (the recorder's writer thread).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LogRow(pub [(f64, u32); 26]);
 
-impl<W: Write> FlightLog<W> {
-    pub fn new(mut out: W) -> io::Result<Self> {
-        writeln!(out, "{}", COLUMNS.join(","))?;
-        Ok(Self {
-            out,
-            line: String::with_capacity(512),
-        })
-    }
-
-    pub fn row(&mut self, world: &World, target: &LoggedTarget) -> io::Result<()> {
+impl LogRow {
+    pub fn of(world: &World, target: &LoggedTarget) -> Self {
         let s = world.plant().state();
         let af = world.plant().airframe();
         let pos = paper_from_ned(s.position);
@@ -105,8 +97,34 @@ impl<W: Write> FlightLog<W> {
             (sp.z, 4),
             (target.yaw_paper_deg, 4),
         ];
+        LogRow(values)
+    }
+}
+
+pub struct FlightLog<W: Write> {
+    out: W,
+    line: String,
+}
+
+impl<W: Write> FlightLog<W> {
+    pub fn new(mut out: W) -> io::Result<Self> {
+        writeln!(out, "{}", COLUMNS.join(","))?;
+        Ok(Self {
+            out,
+            line: String::with_capacity(512),
+        })
+    }
+
+    pub fn row(&mut self, world: &World, target: &LoggedTarget) -> io::Result<()> {
+        self.write(&LogRow::of(world, target))
+    }
+
+    /// A row taken earlier (`LogRow::of`), formatted and written now.
+    pub fn write(&mut self, row: &LogRow) -> io::Result<()> {
+        let values = &row.0;
+
         self.line.clear();
-        for (i, (v, decimals)) in values.into_iter().enumerate() {
+        for (i, (v, decimals)) in values.iter().copied().enumerate() {
             if i > 0 {
                 self.line.push(',');
             }

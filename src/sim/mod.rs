@@ -9,6 +9,6 @@ mod world;
 
 /// Simulated time lives at the bottom of the house (`crate::time`); re-exported for callers.
 pub use crate::time::SimTime;
-pub use flight_log::{COLUMNS, FlightLog, LOG_INTERVAL_US, LoggedTarget};
+pub use flight_log::{COLUMNS, FlightLog, LOG_INTERVAL_US, LogRow, LoggedTarget};
 pub use sim_vehicle::{Battery, FireAttempt, FiredRound, SimVehicle};
 pub use world::World;
