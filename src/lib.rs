@@ -7,6 +7,7 @@ pub mod debrief;
 pub mod dynamics;
 pub mod estimator;
 pub mod faults;
+pub mod files;
 pub mod frames;
 pub mod link;
 pub mod mavlink;

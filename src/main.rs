@@ -9,7 +9,7 @@ use std::net::SocketAddr;
 use firedrone_sitl::builtin;
 use firedrone_sitl::link::{self, Endpoint, RunOptions, Speedup};
 use firedrone_sitl::params::{ParamSet, VehicleConfig};
-use firedrone_sitl::record::{Recorder, TlogClock};
+use firedrone_sitl::record::TlogClock;
 use firedrone_sitl::sim::FlightLog;
 use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::sim::scenario::{Scenario, run};
@@ -345,19 +345,26 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 .split('.')
                 .next()
                 .unwrap_or_default()
+                .to_owned()
+                + "Z"
         ))),
         (None, None) => None,
     };
-    let recorder = match &record_dir {
+    let recording = match &record_dir {
         Some(dir) => {
+            firedrone_sitl::record::check_folder(dir)?;
+            // Chosen at the start: a later SIM_SPEEDUP change keeps this clock.
             let clock = if args.speedup == Speedup::Factor(1.0) {
                 TlogClock::Wall
             } else {
                 TlogClock::Simulated
             };
-            let r = Recorder::create(dir, task, &mut vehicle, clock)?;
             eprintln!("recording the session in {}", dir.display());
-            Some(r)
+            Some(firedrone_sitl::record::Plan {
+                dir: dir.clone(),
+                task,
+                clock,
+            })
         }
         None => None,
     };
@@ -408,8 +415,12 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
                 _ = terminated => {}
             }
             stop.request();
+            // A second Ctrl-C does not wait for the clean end.
+            let _ = tokio::signal::ctrl_c().await;
+            eprintln!("interrupted again: exiting now");
+            std::process::exit(130);
         });
-        link::run(vehicle, options, recorder).await
+        link::run(vehicle, options, recording).await
     })?;
     if let Some(dir) = record_dir {
         eprintln!(

@@ -294,7 +294,7 @@ fn parameters_list_read_set_and_persist_across_restart() {
         .vehicle
         .take_param_overlay()
         .expect("queued for persistence");
-    firedrone_sitl::link::write_atomically(&file, &text).unwrap();
+    firedrone_sitl::files::write_atomically(&file, &text).unwrap();
     let restarted = g.vehicle.rebooted().unwrap();
     assert_eq!(
         restarted.config().control.limits.speed_xy,

@@ -191,6 +191,38 @@ fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
         std::fs::read_to_string(dir.join("debrief.json")).unwrap(),
         json_before
     );
+
+    // A folder with the tlog alone (as from MAVProxy) gives what the telemetry gives.
+    let alone = dir.with_file_name("tlog-only");
+    std::fs::create_dir_all(&alone).unwrap();
+    std::fs::copy(dir.join("flight.tlog"), alone.join("flight.tlog")).unwrap();
+    let t = record::rebuild(&alone).unwrap();
+    assert_eq!(t.session.sources, vec!["flight.tlog".to_string()]);
+    assert!(t.score.is_none(), "no task in a tlog");
+    assert_eq!(t.shots.len(), 1);
+    assert_eq!(t.shots[0].result, "through_window");
+    assert!((t.shots[0].miss_m.unwrap() - shot.miss_m.unwrap()).abs() < 0.01);
+    let modes: Vec<&str> = t
+        .timeline
+        .iter()
+        .filter(|e| e.kind == "mode")
+        .map(|e| e.text.as_str())
+        .collect();
+    assert_eq!(
+        modes,
+        vec!["STABILIZE", "GUIDED", "LAND"],
+        "{:?}",
+        t.timeline
+    );
+    let journal_modes: Vec<&str> = d
+        .timeline
+        .iter()
+        .filter(|e| e.kind == "mode")
+        .map(|e| e.text.as_str())
+        .collect();
+    assert_eq!(modes, journal_modes, "the tlog and the journal agree");
+    assert!((t.session.duration_s - d.session.duration_s).abs() < 1.0);
+    assert!(alone.join("debrief.html").exists());
 }
 
 #[test]
@@ -406,6 +438,21 @@ fn until_answered(client: &UdpSocket, msg: MavMessage, pred: impl Fn(&MavMessage
     })
 }
 
+/// The process's exit status, failing (and killing it) if it runs `seconds` longer.
+fn exit_within(sitl: &mut common::sitl::Sitl, seconds: u64) -> std::process::ExitStatus {
+    let end = std::time::Instant::now() + Duration::from_secs(seconds);
+    loop {
+        if let Some(status) = sitl.0.try_wait().unwrap() {
+            return status;
+        }
+        assert!(
+            std::time::Instant::now() < end,
+            "still running after {seconds} s"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 fn debrief_of(dir: &Path) -> Debrief {
     serde_json::from_str(&std::fs::read_to_string(dir.join("debrief.json")).unwrap()).unwrap()
 }
@@ -432,7 +479,7 @@ fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
             .unwrap()
             .success()
     );
-    let status = sitl.0.wait().unwrap();
+    let status = exit_within(&mut sitl, 30);
     assert!(status.success(), "a clean end exits 0: {status:?}");
     let d = debrief_of(&dir);
     assert_eq!(d.session.end, "signal");
@@ -467,7 +514,7 @@ fn preflight_shutdown_ends_a_recorded_session_with_its_debrief() {
             && a.result == MavResult::MAV_RESULT_ACCEPTED)
     });
     assert!(accepted, "no accepted COMMAND_ACK");
-    let status = sitl.0.wait().unwrap();
+    let status = exit_within(&mut sitl, 30);
     assert!(status.success(), "{status:?}");
     let d = debrief_of(&dir);
     assert_eq!(d.session.end, "shutdown");
@@ -475,4 +522,98 @@ fn preflight_shutdown_ends_a_recorded_session_with_its_debrief() {
     let score = d.score.unwrap();
     assert_eq!(score.points, 40.0, "{:?}", score.deductions);
     assert_eq!(score.deductions[0].rule, "not_fired");
+}
+
+#[test]
+fn a_crash_ends_the_session_and_costs_its_penalty_once() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    take_off(&mut g, 20.0);
+    assert!(
+        g.run_until(60.0, |v| -v.estimate().position.z > 19.0)
+            .is_some()
+    );
+    // The instructor kills a motor live: the vehicle comes down, wrecked, and is disarmed.
+    assert!(g.set_param("SIM_ENGINE_MUL", 0.0)); // already its default: no event
+    assert!(g.set_param("SIM_ENGINE_FAIL", 1.0));
+    let over = g.run_until(60.0, |_| false);
+    assert!(over.is_none());
+    assert!(
+        g.recorder.as_ref().unwrap().is_over(),
+        "a crashed vehicle ends the session (armed {}, landed {})",
+        g.vehicle.autopilot().is_armed(),
+        g.vehicle.is_landed()
+    );
+    g.recorder
+        .take()
+        .unwrap()
+        .finish(&g.vehicle, EndReason::SessionOver)
+        .unwrap();
+    let d = record::rebuild(&dir).unwrap();
+    let crashes: Vec<_> = d.violations.iter().filter(|v| v.rule == "crash").collect();
+    assert_eq!(crashes.len(), 1, "{:?}", d.violations);
+    let crash_entries = d.timeline.iter().filter(|e| e.kind == "crash").count();
+    assert_eq!(crash_entries, 1, "{:?}", d.timeline);
+    assert_eq!(d.score.unwrap().points, 0.0, "crash 100 points");
+    let live: Vec<&str> = d
+        .events
+        .iter()
+        .filter(|e| e.kind == "instructor_live")
+        .map(|e| e.text.as_str())
+        .collect();
+    assert_eq!(live, vec!["SIM_ENGINE_FAIL = 1"]);
+}
+
+#[test]
+fn a_tasks_events_are_announced_to_the_gcs_but_never_persisted() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper-windy-gps-loss"));
+    g.run(0.5);
+    // The at_s = 0 event set SIM_WIND_SPD 6: every GCS hears it.
+    let values: Vec<f32> = g
+        .take()
+        .into_iter()
+        .filter_map(|m| match m {
+            MavMessage::PARAM_VALUE(p) if p.param_id.to_str().unwrap() == "SIM_WIND_SPD" => {
+                Some(p.param_value)
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(values, vec![6.0]);
+    assert_eq!(g.vehicle.config().wind.speed, 6.0, "in force");
+    // Persisted as before the session: the next run has no wind.
+    let (_, overlay) = g
+        .vehicle
+        .take_param_overlay()
+        .expect("the overlay is written");
+    assert!(!overlay.contains("speed_mps"), "{overlay}");
+    assert!(!overlay.contains("turbulence"), "{overlay}");
+    // A GCS that sets it makes it the vehicle's own.
+    assert!(g.set_param("SIM_WIND_SPD", 6.0));
+    let (_, overlay) = g.vehicle.take_param_overlay().unwrap();
+    assert!(overlay.contains("speed_mps = 6"), "{overlay}");
+}
+
+#[test]
+fn a_start_that_fails_leaves_no_session_folder() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("session");
+    let busy = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = busy.local_addr().unwrap().port();
+    let out = common::sitl::run_command(root.path())
+        .args(["--training", "paper", "--out=none"])
+        .arg(format!("--listen=tcp:127.0.0.1:{port}"))
+        .arg("--record")
+        .arg(&dir)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("cannot listen on tcp:127.0.0.1:{port}")),
+        "{err}"
+    );
+    assert!(!dir.exists(), "no folder from a start that failed");
 }

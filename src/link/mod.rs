@@ -7,7 +7,6 @@
 
 use std::collections::HashMap;
 use std::net::SocketAddr;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -15,9 +14,10 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::mpsc;
 
+use crate::files::{write_atomically, write_private};
 use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
 use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
-use crate::record::{EndReason, Recorder};
+use crate::record::{EndReason, Plan as RecordPlan, Recorder};
 use crate::sim::SimVehicle;
 use crate::time::SimTime;
 use crate::vehicle::Severity;
@@ -190,7 +190,7 @@ enum Peer {
 pub async fn run(
     mut vehicle: SimVehicle,
     options: RunOptions,
-    mut recorder: Option<Recorder>,
+    recording: Option<RecordPlan>,
 ) -> std::io::Result<EndReason> {
     let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
     let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
@@ -322,6 +322,15 @@ pub async fn run(
         }
     }
     drop(tx);
+
+    // Every link is up: only now does a recording start (a failed start leaves no folder).
+    let mut recorder = match recording {
+        Some(plan) => Some(
+            Recorder::create(&plan.dir, plan.task, &mut vehicle, plan.clock)
+                .map_err(std::io::Error::other)?,
+        ),
+        None => None,
+    };
 
     let mut wall0 = Instant::now();
     let mut sim0 = vehicle.time();
@@ -693,39 +702,4 @@ fn spawn_tcp_client(
         let _ = tx.send(Inbound::TcpClosed { link }).await;
         open.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
     });
-}
-
-/// Writes `text` to `path` so that a crash mid-write leaves either the old or the new file.
-/// `write_atomically` for a secret: readable and writable by the owner only (mode 0600), from
-/// the moment the file exists.
-pub fn write_private(path: &std::path::Path, text: &str) -> std::io::Result<()> {
-    use std::os::unix::fs::OpenOptionsExt;
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let tmp: PathBuf = path.with_extension("toml.tmp");
-    let _ = std::fs::remove_file(&tmp);
-    {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .mode(0o600)
-            .open(&tmp)?;
-        std::io::Write::write_all(&mut f, text.as_bytes())?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-}
-
-pub fn write_atomically(path: &std::path::Path, text: &str) -> std::io::Result<()> {
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    let tmp: PathBuf = path.with_extension("toml.tmp");
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        std::io::Write::write_all(&mut f, text.as_bytes())?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
 }

@@ -348,6 +348,10 @@ impl MavlinkVehicle {
         for e in v.autopilot_mut().take_events() {
             self.status_text(sysid, e.severity, &e.text);
         }
+        for index in v.take_param_announcements() {
+            let msg = params::param_value(index, v);
+            self.broadcast(sysid, &msg);
+        }
         let state = (v.autopilot().mode(), v.autopilot().is_armed());
         if self.announced.is_some_and(|a| a != state) {
             self.broadcast(sysid, &telemetry::heartbeat(v));

@@ -145,6 +145,30 @@ impl Drop for CsvWriter {
     }
 }
 
+/// A recording to start once the vehicle's links are up (a start that fails leaves no folder).
+pub struct Plan {
+    pub dir: PathBuf,
+    pub task: Option<TrainingTask>,
+    pub clock: TlogClock,
+}
+
+/// Refuses a folder that exists and is not empty: a session is never written over another.
+pub fn check_folder(dir: &Path) -> Result<(), String> {
+    if !dir.exists() {
+        return Ok(());
+    }
+    let mut entries = std::fs::read_dir(dir)
+        .map_err(|e| format!("--record {}: cannot read: {e}", dir.display()))?;
+    if entries.next().is_some() {
+        return Err(format!(
+            "--record {}: the folder exists and is not empty; a recorded session is never \
+             overwritten: choose a new folder",
+            dir.display()
+        ));
+    }
+    Ok(())
+}
+
 /// A session being recorded.
 pub struct Recorder {
     dir: PathBuf,
@@ -174,17 +198,7 @@ impl Recorder {
         vehicle: &mut SimVehicle,
         clock: TlogClock,
     ) -> Result<Self, String> {
-        if dir.exists() {
-            let mut entries = std::fs::read_dir(dir)
-                .map_err(|e| format!("--record {}: cannot read: {e}", dir.display()))?;
-            if entries.next().is_some() {
-                return Err(format!(
-                    "--record {}: the folder exists and is not empty; a recorded session is never \
-                     overwritten: choose a new folder",
-                    dir.display()
-                ));
-            }
-        }
+        check_folder(dir)?;
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("--record {}: cannot create: {e}", dir.display()))?;
         let defaults =
@@ -244,12 +258,12 @@ impl Recorder {
         if self.failed.is_some() {
             return;
         }
-        let stamp = self.stamp(now).to_be_bytes();
-        if let Err(e) = self
-            .tlog
-            .write_all(&stamp)
-            .and_then(|()| self.tlog.write_all(bytes))
-        {
+        // One write per record: the buffer never goes out between a stamp and its frame.
+        let mut record = [0u8; 8 + crate::mavlink::codec::MAX_FRAME];
+        let n = 8 + bytes.len().min(crate::mavlink::codec::MAX_FRAME);
+        record[..8].copy_from_slice(&self.stamp(now).to_be_bytes());
+        record[8..n].copy_from_slice(&bytes[..n - 8]);
+        if let Err(e) = self.tlog.write_all(&record[..n]) {
             self.fail(TLOG, e);
         }
     }
@@ -260,7 +274,11 @@ impl Recorder {
         if vehicle.time() < self.next_sample {
             return;
         }
-        self.next_sample = vehicle.time().after_micros(LOG_INTERVAL_US);
+        // 100 rows per simulated second on any physics rate (each row due 10 ms after the last).
+        self.next_sample = self.next_sample.after_micros(LOG_INTERVAL_US);
+        if self.next_sample <= vehicle.time() {
+            self.next_sample = vehicle.time().after_micros(LOG_INTERVAL_US);
+        }
         if self.failed.is_none() {
             self.rows
                 .push(LogRow::of(vehicle.world(), &logged_target(vehicle)));
@@ -367,59 +385,92 @@ fn logged_target(vehicle: &SimVehicle) -> LoggedTarget {
     }
 }
 
-/// The journal's lines; a line that does not parse (the last one of a killed process) is
-/// skipped. None when there is no journal.
-fn read_journal(dir: &Path) -> Result<Option<Vec<JournalLine>>, String> {
-    let path = dir.join(JOURNAL);
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+/// Samples kept for the page at most; a longer flight.csv is thinned as it is read (every
+/// other sample dropped, then every other row skipped, and so on), so a rebuild of hours of
+/// `--speedup max` needs no more memory than a minute's.
+const MAX_SAMPLES: usize = 20_000;
+
+/// Each line of `path` (None when there is no such file), read as it streams: bytes that are
+/// not UTF-8 are replaced, not an error.
+fn for_each_line(path: &Path, mut f: impl FnMut(&str)) -> Result<bool, String> {
+    use std::io::BufRead;
+    let file = match File::open(path) {
+        Ok(file) => file,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(false),
         Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
     };
-    Ok(Some(
-        text.lines()
-            .filter_map(|l| serde_json::from_str(l).ok())
-            .collect(),
-    ))
+    let mut reader = std::io::BufReader::new(file);
+    let mut line = Vec::new();
+    loop {
+        line.clear();
+        let n = reader
+            .read_until(b'\n', &mut line)
+            .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+        if n == 0 {
+            return Ok(true);
+        }
+        f(String::from_utf8_lossy(&line).trim_end());
+    }
 }
 
-/// flight.csv's rows as samples (None when there is no flight.csv). Rows that do not parse
-/// (a killed process's last) are skipped.
+/// The journal's lines; a line that does not parse (the last one of a killed process) is
+/// skipped. None when there is no journal or it has no line at all.
+fn read_journal(dir: &Path) -> Result<Option<Vec<JournalLine>>, String> {
+    let mut lines = Vec::new();
+    for_each_line(&dir.join(JOURNAL), |l| {
+        if let Ok(line) = serde_json::from_str(l) {
+            lines.push(line);
+        }
+    })?;
+    Ok((!lines.is_empty()).then_some(lines))
+}
+
+/// flight.csv's rows as samples, thinned to at most `MAX_SAMPLES`. None when there is no
+/// flight.csv or no row in it (a process killed before its first rows). Rows that do not
+/// parse (a killed process's last) are skipped.
 fn read_samples(dir: &Path) -> Result<Option<Vec<Sample>>, String> {
     let path = dir.join(CSV);
-    let text = match std::fs::read_to_string(&path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-        Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
-    };
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name);
-    let (Some(t), Some(x), Some(y), Some(z), Some(vx), Some(vy), Some(vz), Some(roll), Some(pitch)) = (
-        col("t_s"),
-        col("x_m"),
-        col("y_m"),
-        col("z_m"),
-        col("vx_mps"),
-        col("vy_mps"),
-        col("vz_mps"),
-        col("roll_deg"),
-        col("pitch_deg"),
-    ) else {
-        return Err(format!(
-            "{}: not a flight log (columns missing)",
-            path.display()
-        ));
-    };
-    let mut samples = Vec::new();
-    for line in lines {
+    let mut columns: Option<[usize; 9]> = None;
+    let mut width = 0;
+    let mut bad_header = false;
+    let (mut samples, mut stride, mut row) = (Vec::new(), 1usize, 0usize);
+    let found = for_each_line(&path, |line| {
+        let Some(c) = columns else {
+            if !bad_header {
+                let header: Vec<&str> = line.split(',').collect();
+                let col = |name: &str| header.iter().position(|h| *h == name);
+                let wanted = [
+                    "t_s",
+                    "x_m",
+                    "y_m",
+                    "z_m",
+                    "vx_mps",
+                    "vy_mps",
+                    "vz_mps",
+                    "roll_deg",
+                    "pitch_deg",
+                ]
+                .map(col);
+                width = header.len();
+                match wanted.iter().copied().collect::<Option<Vec<usize>>>() {
+                    Some(v) => columns = v.try_into().ok(),
+                    None => bad_header = true,
+                }
+            }
+            return;
+        };
+        row += 1;
+        if row % stride != 0 {
+            return;
+        }
         let v: Vec<f64> = line
             .split(',')
             .map(|f| f.parse().unwrap_or(f64::NAN))
             .collect();
-        if v.len() != header.len() || v.iter().any(|x| !x.is_finite()) {
-            continue;
+        if v.len() != width || c.iter().any(|&i| !v[i].is_finite()) {
+            return;
         }
+        let [t, x, y, z, vx, vy, vz, roll, pitch] = c;
         let (r, p) = (v[roll].to_radians(), v[pitch].to_radians());
         samples.push(Sample {
             t_s: v[t],
@@ -429,8 +480,22 @@ fn read_samples(dir: &Path) -> Result<Option<Vec<Sample>>, String> {
             speed_mps: Vector3::new(v[vx], v[vy], v[vz]).norm(),
             tilt_deg: (r.cos() * p.cos()).clamp(-1.0, 1.0).acos().to_degrees(),
         });
+        if samples.len() >= MAX_SAMPLES {
+            let mut keep = false;
+            samples.retain(|_| {
+                keep = !keep;
+                keep
+            });
+            stride *= 2;
+        }
+    })?;
+    if found && bad_header {
+        tracing::warn!(
+            "{}: not a flight log (columns missing); ignored",
+            path.display()
+        );
     }
-    Ok(Some(samples))
+    Ok((!samples.is_empty()).then_some(samples))
 }
 
 /// `firedrone-sitl debrief DIR`: debrief.json and debrief.html from the session's files (the
@@ -500,7 +565,7 @@ pub fn rebuild(dir: &Path) -> Result<crate::debrief::Debrief, String> {
     let json = serde_json::to_string_pretty(&debrief).expect("the debrief serialises");
     let html = crate::debrief::html::render(&debrief, &samples)?;
     for (name, text) in [(DEBRIEF_JSON, json.as_str()), (DEBRIEF_HTML, html.as_str())] {
-        crate::link::write_atomically(&dir.join(name), text)
+        crate::files::write_atomically(&dir.join(name), text)
             .map_err(|e| format!("{}: cannot write: {e}", dir.join(name).display()))?;
     }
     Ok(debrief)

@@ -2,7 +2,7 @@
 //! world), the autopilot's modes, the parameter set and a battery. The MAVLink layer talks to
 //! this and to nothing below it. Sans-IO: persistence is a request the caller carries out.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
 
@@ -92,6 +92,12 @@ pub struct SimVehicle {
     /// The last FIRE_JOURNAL_LEN fire attempts, and how many there have been.
     fire_journal: std::collections::VecDeque<FireAttempt>,
     fire_attempts: u64,
+    /// Parameters a training task set: in force, but persisted with the value they had before
+    /// (registry index → that value), until a GCS sets them.
+    transient: std::collections::BTreeMap<usize, f64>,
+    /// Parameters changed other than by a GCS's PARAM_SET, for the MAVLink layer to announce
+    /// (as ArduPilot sends PARAM_VALUE on every change). Registry indices, each at most once.
+    to_announce: Vec<usize>,
 }
 
 impl SimVehicle {
@@ -138,6 +144,8 @@ impl SimVehicle {
             shove_started: false,
             fire_journal: Default::default(),
             fire_attempts: 0,
+            transient: Default::default(),
+            to_announce: Vec::new(),
         })
     }
 
@@ -179,9 +187,51 @@ impl SimVehicle {
         self.world.is_landed()
     }
 
-    /// Sets parameter `index` (registry order) to `value` (file units). On success the
-    /// configuration takes effect at once and the change is queued for persistence.
+    /// A training task's instructor event: `set_param`, but persisted with the value before
+    /// the session (the task's weather is not the vehicle's), and announced to the GCSes.
+    pub fn set_param_for_session(&mut self, index: usize, value: f64) -> Result<(), String> {
+        let partner = crate::params::linked(index, value).map(|(j, _)| j);
+        let before: Vec<(usize, f64)> = std::iter::once(index)
+            .chain(partner)
+            .filter(|&i| i < PARAMS.len())
+            .map(|i| (i, self.params.value(i)))
+            .collect();
+        self.set_param(index, value)?;
+        for (i, v) in before {
+            self.transient.entry(i).or_insert(v);
+            self.announce(i);
+        }
+        Ok(())
+    }
+
+    fn announce(&mut self, index: usize) {
+        if !self.to_announce.contains(&index) {
+            self.to_announce.push(index);
+        }
+    }
+
+    /// Parameters changed since the last call other than by PARAM_SET (registry indices).
+    pub fn take_param_announcements(&mut self) -> Vec<usize> {
+        std::mem::take(&mut self.to_announce)
+    }
+
+    /// Sets parameter `index` (registry order) to `value` (file units), as a GCS sets it. On
+    /// success the configuration takes effect at once and the change is queued for persistence.
     pub fn set_param(&mut self, index: usize, value: f64) -> Result<(), String> {
+        let result = self.apply_param(index, value);
+        if result.is_ok() {
+            // Set by a GCS: the value is the vehicle's now, persisted as it is.
+            let partner = crate::params::linked(index, value).map(|(j, _)| j);
+            for i in std::iter::once(index).chain(partner) {
+                if self.transient.remove(&i).is_some() {
+                    self.params_dirty = true;
+                }
+            }
+        }
+        result
+    }
+
+    fn apply_param(&mut self, index: usize, value: f64) -> Result<(), String> {
         // LNCH_ROUNDS loads the magazine, which only a ground crew can do.
         let reload = PARAMS.get(index).is_some_and(|d| d.key == ROUNDS_KEY);
         let unchanged =
@@ -374,7 +424,12 @@ impl SimVehicle {
             return None;
         }
         let file = self.state_file.clone()?;
-        Some((file, self.params.overlay_against(&self.base)))
+        let mut persisted = self.params.clone();
+        for (&i, &v) in &self.transient {
+            // A value that was in force once is valid; a failure would only keep the new one.
+            let _ = persisted.set(i, v, Path::new("<before the session>"));
+        }
+        Some((file, persisted.overlay_against(&self.base)))
     }
 
     pub fn param_count(&self) -> usize {
@@ -525,6 +580,7 @@ impl SimVehicle {
             self.shove_started = false;
             if let Some(i) = crate::params::index_of(SHOVE_TIME_KEY) {
                 let _ = self.set_param(i, 0.0);
+                self.announce(i);
             }
         }
     }

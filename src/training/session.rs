@@ -25,6 +25,9 @@ use crate::vehicle::{ActiveFailsafes, FlightMode};
 
 /// SIM_SHOVE_TIME returns to 0 by itself when a shove ends: that is not the instructor.
 const SHOVE_TIME: &str = "SIM_SHOVE_TIME";
+/// A vehicle that flew and has been disarmed this long has ended its flight wherever it is
+/// (disarmed in the air, fallen, wrecked: the land detector only judges an armed vehicle), s.
+const DISARMED_END_S: f64 = 5.0;
 
 /// The scorer's word for where a rocket went.
 pub fn outcome_word(outcome: Outcome) -> &'static str {
@@ -78,6 +81,13 @@ pub struct Session {
     time_limit_passed: bool,
     flown: bool,
     over: bool,
+    /// Nothing observed yet: the first look notes the mode the session starts in.
+    first: bool,
+    /// Since when the vehicle, having flown, has been disarmed (s from the start).
+    disarmed_since: Option<f64>,
+    /// A crash was noted in this arming (a wreck is then also disarmed by the crash check:
+    /// one crash, not two).
+    crashed: bool,
 }
 
 /// `point` in the local NED frame (the paper frame's origin is home).
@@ -135,12 +145,16 @@ impl Session {
             time_limit_passed: false,
             flown: false,
             over: false,
+            first: true,
+            disarmed_since: None,
+            crashed: false,
         };
         (session, start_line)
     }
 
-    /// Whether the training session is over: the vehicle flew and is landed and disarmed
-    /// (only with a task; a plain recording runs until the process ends).
+    /// Whether the training session is over: the vehicle flew and is disarmed, and either
+    /// landed or disarmed for 5 s (a crash, a disarm in the air). Only with a task; a plain
+    /// recording runs until the process ends.
     pub fn is_over(&self) -> bool {
         self.over
     }
@@ -192,7 +206,7 @@ impl Session {
         let truth = v.world().plant().state().position;
         let from_launch_point = self.launch_point.map(|p| (truth - p).norm());
 
-        if now.mode != was.mode {
+        if std::mem::take(&mut self.first) || now.mode != was.mode {
             timeline(out, timeline_kind::MODE, now.mode.name().into());
         }
         if now.armed != was.armed {
@@ -268,7 +282,11 @@ impl Session {
             }));
             self.violate(out, t, RuleKind::FenceBreach, "fence breached".into());
         }
-        if now.crash_disarms > was.crash_disarms || (now.wrecked && !was.wrecked) {
+        if now.armed && !was.armed {
+            self.crashed = false;
+        }
+        let crash = now.crash_disarms > was.crash_disarms || (now.wrecked && !was.wrecked);
+        if crash && !std::mem::replace(&mut self.crashed, true) {
             timeline(out, timeline_kind::CRASH, "Crashed".into());
             self.violate(out, t, RuleKind::Crash, "the vehicle crashed".into());
         }
@@ -279,6 +297,17 @@ impl Session {
             .filter(|a| a.seq > self.fire_seq)
             .cloned()
             .collect();
+        if let Some(first) = attempts.first()
+            && first.seq > self.fire_seq + 1
+        {
+            // More attempts than the vehicle keeps arrived between two looks.
+            let lost = first.seq - self.fire_seq - 1;
+            timeline(
+                out,
+                timeline_kind::FIRE_REFUSED,
+                format!("{lost} more fire commands within 10 ms, not recorded one by one"),
+            );
+        }
         for a in attempts {
             self.fire_seq = a.seq;
             let at = self.elapsed(a.time);
@@ -342,8 +371,13 @@ impl Session {
             );
         }
         self.seen = now;
-        if self.task.is_some() && self.flown && !now.airborne && !now.armed {
-            self.over = true;
+        if !self.flown || now.armed {
+            self.disarmed_since = None;
+        } else {
+            let since = *self.disarmed_since.get_or_insert(t);
+            if self.task.is_some() && (!now.airborne || t - since >= DISARMED_END_S) {
+                self.over = true;
+            }
         }
     }
 
@@ -438,7 +472,7 @@ impl Session {
             let e = &self.task.as_ref().expect("checked above").events[k];
             let mut refused = Vec::new();
             for &(i, value) in &e.changes {
-                if let Err(reason) = v.set_param(i, value) {
+                if let Err(reason) = v.set_param_for_session(i, value) {
                     refused.push(format!("{}: {reason}", PARAMS[i].mav_name));
                 }
             }

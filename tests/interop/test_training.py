@@ -117,7 +117,7 @@ def test_a_pymavlink_operator_flies_the_paper_task_and_gets_a_debrief(sitl_facto
     assert len(wind) == 1 and wind[0]["set"]["SIM_WIND_SPD"] == 3, d["events"]
     assert wind[0]["t_s"] < d["shots"][0]["t_s"]
     modes = [e["text"] for e in d["timeline"] if e["kind"] == "mode"]
-    assert modes[:1] == ["GUIDED"] and "LAND" in modes, modes
+    assert modes[:2] == ["STABILIZE", "GUIDED"] and "LAND" in modes, modes
 
     # The tlog, read back with pymavlink: both directions, stamps never going back, wall clock.
     msgs = read_tlog(session / "flight.tlog")
@@ -168,7 +168,8 @@ def test_a_killed_simulator_leaves_a_tlog_pymavlink_reads_to_the_last_frame(sitl
     assert len(msgs) >= len(records) - 1, (len(msgs), len(records))
     assert {1, 255} <= {src for _, src, _ in msgs}
     assert sum(m.get_type() == "PARAM_REQUEST_READ" for _, _, m in msgs) == 5
-    assert msgs[-1][2].get_type() != "BAD_DATA"
+    # The last whole record is the last message pymavlink reads.
+    assert msgs[-1][0] == records[-1][0] / 1e6 or len(msgs) == len(records) - 1
 
     # What the killed session left is enough for a debrief.
     out = subprocess.run([str(sitl_binary()), "debrief", str(session)], capture_output=True,
