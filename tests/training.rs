@@ -55,6 +55,16 @@ fn take_off(g: &mut Gcs, alt: f32) {
     );
 }
 
+/// Take off and climb past `above` m.
+fn climb_past(g: &mut Gcs, alt: f32, above: f64) {
+    take_off(g, alt);
+    assert!(
+        g.run_until(60.0, |v| -v.estimate().position.z > above)
+            .is_some(),
+        "never above {above} m"
+    );
+}
+
 /// To the launch point facing the window, and steady there after the crosswind rose.
 fn to_the_launch_point(g: &mut Gcs) {
     assert!(
@@ -229,12 +239,8 @@ fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
 fn a_session_that_breaks_two_rules_loses_their_points() {
     let (_root, dir) = new_dir();
     let mut g = recorded(&dir, task("paper"));
-    take_off(&mut g, 32.0);
     // Rule 1: the launcher armed on the way up, 20 m below the launch point (20 points).
-    assert!(
-        g.run_until(30.0, |v| -v.estimate().position.z > 10.0)
-            .is_some()
-    );
+    climb_past(&mut g, 32.0, 10.0);
     assert_eq!(arm_launcher(&mut g), ACCEPTED);
     // Rule 2: fire while climbing: refused by the speed interlock (10 points).
     assert_eq!(fire(&mut g), DENIED);
@@ -528,11 +534,7 @@ fn preflight_shutdown_ends_a_recorded_session_with_its_debrief() {
 fn a_crash_ends_the_session_and_costs_its_penalty_once() {
     let (_root, dir) = new_dir();
     let mut g = recorded(&dir, task("paper"));
-    take_off(&mut g, 20.0);
-    assert!(
-        g.run_until(60.0, |v| -v.estimate().position.z > 19.0)
-            .is_some()
-    );
+    climb_past(&mut g, 20.0, 19.0);
     // The instructor kills a motor live: the vehicle comes down, wrecked, and is disarmed.
     assert!(g.set_param("SIM_ENGINE_MUL", 0.0)); // already its default: no event
     assert!(g.set_param("SIM_ENGINE_FAIL", 1.0));
@@ -616,4 +618,38 @@ fn a_start_that_fails_leaves_no_session_folder() {
         "{err}"
     );
     assert!(!dir.exists(), "no folder from a start that failed");
+}
+
+#[test]
+fn debrief_dir_takes_what_damaged_files_still_hold() {
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    take_off(&mut g, 10.0);
+    g.run(5.0);
+    g.recorder
+        .take()
+        .unwrap()
+        .finish(&g.vehicle, EndReason::Signal)
+        .unwrap();
+    let whole = record::rebuild(&dir).unwrap();
+    // A journal cut mid-line with bytes that are not UTF-8, as a crash or a bad disk leaves it.
+    let journal = std::fs::read(dir.join("session.jsonl")).unwrap();
+    let mut damaged = journal[..journal.len() - 20].to_vec();
+    damaged.extend_from_slice(b"\xff\xfe{\"line\":");
+    std::fs::write(dir.join("session.jsonl"), &damaged).unwrap();
+    // And a flight.csv with its header only: the track comes from the tlog instead.
+    std::fs::write(
+        dir.join("flight.csv"),
+        firedrone_sitl::sim::COLUMNS.join(",") + "\n",
+    )
+    .unwrap();
+    let d = record::rebuild(&dir).unwrap();
+    assert_eq!(d.session.end, "incomplete", "the end line was cut off");
+    assert_eq!(d.timeline, whole.timeline, "every whole line is kept");
+    assert_eq!(
+        d.session.sources,
+        vec!["session.jsonl".to_string(), "flight.tlog".to_string()]
+    );
+    let html = std::fs::read_to_string(dir.join("debrief.html")).unwrap();
+    assert!(html.contains("id=\"track\""));
 }

@@ -439,18 +439,9 @@ fn read_samples(dir: &Path) -> Result<Option<Vec<Sample>>, String> {
             if !bad_header {
                 let header: Vec<&str> = line.split(',').collect();
                 let col = |name: &str| header.iter().position(|h| *h == name);
-                let wanted = [
-                    "t_s",
-                    "x_m",
-                    "y_m",
-                    "z_m",
-                    "vx_mps",
-                    "vy_mps",
-                    "vz_mps",
-                    "roll_deg",
-                    "pitch_deg",
-                ]
-                .map(col);
+                // t_s, x, y, z, vx, vy, vz, roll, pitch: the log's first nine columns.
+                let wanted: [Option<usize>; 9] =
+                    std::array::from_fn(|i| col(crate::sim::COLUMNS[i]));
                 width = header.len();
                 match wanted.iter().copied().collect::<Option<Vec<usize>>>() {
                     Some(v) => columns = v.try_into().ok(),
