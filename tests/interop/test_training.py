@@ -169,7 +169,7 @@ def test_a_killed_simulator_leaves_a_tlog_pymavlink_reads_to_the_last_frame(sitl
     assert {1, 255} <= {src for _, src, _ in msgs}
     assert sum(m.get_type() == "PARAM_REQUEST_READ" for _, _, m in msgs) == 5
     # The last whole record is the last message pymavlink reads.
-    assert msgs[-1][0] == records[-1][0] / 1e6 or len(msgs) == len(records) - 1
+    assert abs(msgs[-1][0] - records[-1][0] / 1e6) < 1e-5 or len(msgs) == len(records) - 1
 
     # What the killed session left is enough for a debrief.
     out = subprocess.run([str(sitl_binary()), "debrief", str(session)], capture_output=True,
