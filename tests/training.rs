@@ -93,11 +93,20 @@ fn to_the_launch_point(g: &mut Gcs) {
 
 fn land_and_finish(g: &mut Gcs, dir: &Path) -> Debrief {
     assert_eq!(g.set_mode(LAND), MavResult::MAV_RESULT_ACCEPTED);
-    let over = g.run_until(120.0, |_| false);
-    assert!(over.is_none());
+    finish_when_over(g, dir, 120.0, "once landed and disarmed")
+}
+
+/// Runs until the training session is over (within `timeout` s), then finishes the recording
+/// as the loop does and reads its debrief.json.
+fn finish_when_over(g: &mut Gcs, dir: &Path, timeout: f64, when: &str) -> Debrief {
+    let mut t = 0.0;
+    while !g.recorder.as_ref().unwrap().is_over() && t < timeout {
+        g.run(0.1);
+        t += 0.1;
+    }
     assert!(
         g.recorder.as_ref().unwrap().is_over(),
-        "the session ends once landed and disarmed (armed {}, landed {})",
+        "the session ends {when} (armed {}, landed {})",
         g.vehicle.autopilot().is_armed(),
         g.vehicle.is_landed()
     );
@@ -538,20 +547,7 @@ fn a_crash_ends_the_session_and_costs_its_penalty_once() {
     // The instructor kills a motor live: the vehicle comes down, wrecked, and is disarmed.
     assert!(g.set_param("SIM_ENGINE_MUL", 0.0)); // already its default: no event
     assert!(g.set_param("SIM_ENGINE_FAIL", 1.0));
-    let over = g.run_until(60.0, |_| false);
-    assert!(over.is_none());
-    assert!(
-        g.recorder.as_ref().unwrap().is_over(),
-        "a crashed vehicle ends the session (armed {}, landed {})",
-        g.vehicle.autopilot().is_armed(),
-        g.vehicle.is_landed()
-    );
-    g.recorder
-        .take()
-        .unwrap()
-        .finish(&g.vehicle, EndReason::SessionOver)
-        .unwrap();
-    let d = record::rebuild(&dir).unwrap();
+    let d = finish_when_over(&mut g, &dir, 60.0, "after a crash");
     let crashes: Vec<_> = d.violations.iter().filter(|v| v.rule == "crash").collect();
     assert_eq!(crashes.len(), 1, "{:?}", d.violations);
     let crash_entries = d.timeline.iter().filter(|e| e.kind == "crash").count();

@@ -183,7 +183,6 @@ pub struct Recorder {
     start_sim: SimTime,
     last_stamp: u64,
     next_sample: SimTime,
-    lines: Vec<JournalLine>,
     last_flush: std::time::Instant,
     /// The first write error (recording then stops; the vehicle flies on).
     failed: Option<String>,
@@ -218,12 +217,10 @@ impl Recorder {
             start_sim: vehicle.time(),
             last_stamp: 0,
             next_sample: vehicle.time(),
-            lines: Vec::new(),
             last_flush: std::time::Instant::now(),
             failed: None,
         };
-        recorder.lines.push(start);
-        recorder.write_lines();
+        recorder.write_lines(&[start]);
         recorder.flush_now();
         if let Some(e) = recorder.failed.take() {
             return Err(e);
@@ -285,18 +282,15 @@ impl Recorder {
         }
         let mut out = Vec::new();
         self.session.observe(vehicle, &mut out);
-        if !out.is_empty() {
-            self.lines.extend(out);
-            self.write_lines();
-        }
+        self.write_lines(&out);
     }
 
-    fn write_lines(&mut self) {
+    fn write_lines(&mut self, lines: &[JournalLine]) {
         if self.failed.is_some() {
             return;
         }
-        for line in std::mem::take(&mut self.lines) {
-            let text = serde_json::to_string(&line).expect("journal lines serialise");
+        for line in lines {
+            let text = serde_json::to_string(line).expect("journal lines serialise");
             if let Err(e) = writeln!(self.journal, "{text}") {
                 self.fail(JOURNAL, e);
                 return;
@@ -351,8 +345,8 @@ impl Recorder {
     /// Closes the session: the end line, every file flushed, then the debrief built from the
     /// files. Returns the debrief's path.
     pub fn finish(mut self, vehicle: &SimVehicle, reason: EndReason) -> Result<PathBuf, String> {
-        self.lines.push(self.session.end(vehicle, reason.word()));
-        self.write_lines();
+        let end = self.session.end(vehicle, reason.word());
+        self.write_lines(&[end]);
         self.flush_now();
         if let Err(e) = self.csv.finish() {
             self.fail(CSV, std::io::Error::other(e));

@@ -324,7 +324,7 @@ impl SimVehicle {
         self.fire_journal.push_back(FireAttempt {
             seq: self.fire_attempts,
             time: self.world.time(),
-            result: result.as_ref().map(|r| *r).map_err(|e| e.0.clone()),
+            result: result.as_ref().copied().map_err(|e| e.0.clone()),
         });
         result.map(|_| ())
     }

@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 
 use super::task::{RuleKind, Schedule, TrainingTask, Trigger};
 use crate::debrief::{
-    EventEntry, JournalLine, JournalStart, ParamChange, Shot, Site, TimelineEntry, VehicleInfo,
+    EventEntry, JournalLine, JournalStart, ParamChange, Shot, TimelineEntry, VehicleInfo,
     Violation, event_kind, timeline_kind,
 };
 use crate::dynamics::{Facade, Impact, Outcome};
@@ -256,12 +256,37 @@ impl Session {
             self.trigger(Trigger::AtLaunchPoint, t);
         }
 
-        // Failsafes: each one as it starts.
+        // Failsafes: each one as it starts (a fence breach is its own rule).
         let (fs, fs_was) = (now.failsafes, was.failsafes);
-        for (on, was_on, text) in [
-            (fs.gcs, fs_was.gcs, "GCS failsafe"),
-            (fs.battery, fs_was.battery, "Battery failsafe"),
-            (fs.ekf, fs_was.ekf, "EKF failsafe"),
+        for (on, was_on, text, rule, broken) in [
+            (
+                fs.gcs,
+                fs_was.gcs,
+                "GCS failsafe",
+                RuleKind::Failsafe,
+                "GCS failsafe",
+            ),
+            (
+                fs.battery,
+                fs_was.battery,
+                "Battery failsafe",
+                RuleKind::Failsafe,
+                "Battery failsafe",
+            ),
+            (
+                fs.ekf,
+                fs_was.ekf,
+                "EKF failsafe",
+                RuleKind::Failsafe,
+                "EKF failsafe",
+            ),
+            (
+                fs.fence,
+                fs_was.fence,
+                "Fence breached",
+                RuleKind::FenceBreach,
+                "fence breached",
+            ),
         ] {
             if on && !was_on {
                 out.push(JournalLine::Event(EventEntry {
@@ -270,17 +295,8 @@ impl Session {
                     text: text.into(),
                     set: BTreeMap::new(),
                 }));
-                self.violate(out, t, RuleKind::Failsafe, text.into());
+                self.violate(out, t, rule, broken.into());
             }
-        }
-        if fs.fence && !fs_was.fence {
-            out.push(JournalLine::Event(EventEntry {
-                t_s: t,
-                kind: event_kind::FAILSAFE.into(),
-                text: "Fence breached".into(),
-                set: BTreeMap::new(),
-            }));
-            self.violate(out, t, RuleKind::FenceBreach, "fence breached".into());
         }
         if now.armed && !was.armed {
             self.crashed = false;
@@ -508,10 +524,5 @@ impl Session {
                 set: e.named.iter().cloned().collect(),
             }));
         }
-    }
-
-    /// The site the session scores against, if any.
-    pub fn site(&self) -> Option<Site> {
-        self.task.as_ref().map(TrainingTask::site)
     }
 }

@@ -14,8 +14,7 @@ use crate::sim::scenario::{Point, Window, facade_of, parameter_changes};
 const DEFAULT_LAUNCH_RADIUS_M: f64 = 1.0;
 
 /// What a scheduled event waits for, besides a time.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Hash)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Trigger {
     /// The vehicle first leaves the ground.
     Airborne,
@@ -28,6 +27,13 @@ pub enum Trigger {
 }
 
 impl Trigger {
+    pub const ALL: [Trigger; 4] = [
+        Trigger::Airborne,
+        Trigger::LauncherArmed,
+        Trigger::Fired,
+        Trigger::AtLaunchPoint,
+    ];
+
     pub fn word(self) -> &'static str {
         match self {
             Trigger::Airborne => "airborne",
@@ -39,8 +45,7 @@ impl Trigger {
 }
 
 /// A procedure rule. Each breach costs the rule's penalty.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Hash)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RuleKind {
     /// The launcher armed farther than `launch_point_radius_m` from the launch point.
     LauncherArmedAway,
@@ -248,6 +253,14 @@ impl TrainingTask {
     }
 }
 
+/// The one of `all` whose word is `word`; else every word, for the error.
+fn by_word<T: Copy>(all: &[T], name: fn(T) -> &'static str, word: &str) -> Result<T, String> {
+    all.iter()
+        .copied()
+        .find(|&x| name(x) == word)
+        .ok_or_else(|| all.iter().map(|&x| name(x)).collect::<Vec<_>>().join(", "))
+}
+
 fn finite_point(key: &str, p: Point) -> Result<(), String> {
     for (axis, v) in [("x_m", p.x_m), ("y_m", p.y_m), ("z_m", p.z_m)] {
         if !v.is_finite() {
@@ -293,13 +306,9 @@ fn check(f: TaskFile, path: &Path) -> Result<TrainingTask, String> {
             (Some(t), None) if t.is_finite() && t >= 0.0 => Schedule::At(t),
             (Some(t), None) => return Err(format!("key `{}` = {t}: must be ≥ 0 s", key("at_s"))),
             (None, Some(w)) => {
-                let trigger: Trigger =
-                    Trigger::deserialize(toml::Value::String(w.clone())).map_err(|_| {
-                        format!(
-                            "key `{}` = \"{w}\": not a trigger (airborne, launcher_armed, fired, at_launch_point)",
-                            key("when")
-                        )
-                    })?;
+                let trigger = by_word(&Trigger::ALL, Trigger::word, w).map_err(|names| {
+                    format!("key `{}` = \"{w}\": not a trigger ({names})", key("when"))
+                })?;
                 Schedule::After(trigger, e.delay_s)
             }
             (Some(_), Some(_)) => {
@@ -354,16 +363,12 @@ fn check(f: TaskFile, path: &Path) -> Result<TrainingTask, String> {
     }
     let mut rules: Vec<Rule> = Vec::new();
     for (i, r) in f.rules.iter().enumerate() {
-        let kind = RuleKind::ALL
-            .into_iter()
-            .find(|k| k.word() == r.rule)
-            .ok_or_else(|| {
-                format!(
-                    "key `rules[{i}].rule` = \"{}\": not a rule (one of {})",
-                    r.rule,
-                    RuleKind::ALL.map(RuleKind::word).join(", ")
-                )
-            })?;
+        let kind = by_word(&RuleKind::ALL, RuleKind::word, &r.rule).map_err(|names| {
+            format!(
+                "key `rules[{i}].rule` = \"{}\": not a rule (one of {names})",
+                r.rule
+            )
+        })?;
         if rules.iter().any(|x| x.kind == kind) {
             return Err(format!(
                 "key `rules[{i}].rule` = \"{}\": given twice",
