@@ -1,7 +1,8 @@
 """Recorded training sessions with real clients: a pymavlink operator flies the shipped paper
-task (--training paper --record DIR) at --speedup 1; the tlog is read back with pymavlink (both
-directions, non-decreasing wall-clock stamps), and the debrief lists the shot and the
-instructor's scheduled wind event. A killed simulator leaves a tlog pymavlink reads to the end.
+task (--training paper --record DIR) at --speedup 1 while an instructor's ground station sets a
+SIM_* parameter live; the tlog is read back with pymavlink (both directions, non-decreasing
+wall-clock stamps), and the debrief lists the shot, the instructor's scheduled wind event and
+the live one. A killed simulator leaves a tlog pymavlink reads to the end.
 
 The debrief page of the flown session is copied to $FIREDRONE_DEBRIEF_ARTEFACT_DIR (tools/test
 sets it) for the headless Chromium check."""
@@ -101,6 +102,13 @@ def test_a_pymavlink_operator_flies_the_paper_task_and_gets_a_debrief(sitl_facto
     hit = c.recv("STATUSTEXT", 5, cond=lambda m: "Rocket 1:" in m.text, what="the shot's result")
     assert "through the window" in hit.text, hit.text
     c.conn.set_mode("LAND")
+    # The instructor, live, from a second ground station (as MAVProxy's `param set` sends it).
+    instructor = s.udpout(source_system=254)
+    instructor.wait_heartbeat()
+    instructor.mav.param_set_send(instructor.ts, instructor.tc, b"SIM_WIND_TURB", 0.5,
+                                  mavlink.MAV_PARAM_TYPE_REAL32)
+    instructor.recv("PARAM_VALUE", 5, cond=lambda m: m.param_id == "SIM_WIND_TURB"
+                    and abs(m.param_value - 0.5) < 1e-6, what="SIM_WIND_TURB 0.5 echoed")
     # Landed and disarmed: the session is over, the debrief written, the simulator exits.
     c.recv("STATUSTEXT", 90, cond=lambda m: "Training session over" in m.text,
            what="the end of the session")
@@ -116,6 +124,9 @@ def test_a_pymavlink_operator_flies_the_paper_task_and_gets_a_debrief(sitl_facto
     wind = [e for e in d["events"] if e["kind"] == "instructor"]
     assert len(wind) == 1 and wind[0]["set"]["SIM_WIND_SPD"] == 3, d["events"]
     assert wind[0]["t_s"] < d["shots"][0]["t_s"]
+    live = [e for e in d["events"] if e["kind"] == "instructor_live"]
+    assert [e["text"] for e in live] == ["SIM_WIND_TURB = 0.5"], d["events"]
+    assert live[0]["t_s"] > d["shots"][0]["t_s"]
     modes = [e["text"] for e in d["timeline"] if e["kind"] == "mode"]
     assert modes[:2] == ["STABILIZE", "GUIDED"] and "LAND" in modes, modes
 
