@@ -326,10 +326,10 @@ fn run_vehicle_inner(args: RunArgs) -> Result<(), Box<dyn std::error::Error>> {
         }
         None => None,
     };
-    let speedup = firedrone_sitl::params::index_of("sim.speedup").expect("registry has speedup");
+    let speedup = firedrone_sitl::params::Key::SIM_SPEEDUP.index();
     vehicle.set_param(speedup, args.speedup.as_param())?;
     if args.instance > 0 {
-        let sysid = firedrone_sitl::params::index_of("vehicle.sysid").expect("registry has sysid");
+        let sysid = firedrone_sitl::params::Key::VEHICLE_SYSID.index();
         vehicle.set_param(sysid, f64::from(args.instance) + 1.0)?;
     }
     let unix_epoch_us = std::time::SystemTime::now()

@@ -5,7 +5,7 @@ mod common;
 use std::path::PathBuf;
 
 use common::repo_path;
-use firedrone_sitl::params::{PARAMS, ParamSet, VehicleConfig};
+use firedrone_sitl::params::{Key, PARAMS, ParamSet, VehicleConfig};
 
 /// The published file with one line replaced (or, with `None`, removed), written to a temp dir.
 fn variant(key: &str, replacement: Option<&str>) -> (tempfile::TempDir, PathBuf) {
@@ -46,14 +46,14 @@ fn error_for(key: &str, replacement: Option<&str>) -> String {
 fn published_file_loads_and_matches_table_1() {
     let set = ParamSet::load(&[repo_path("params/firedrone.toml")]).unwrap();
     for (key, value) in [
-        ("airframe.mass_kg", 7.34),
-        ("airframe.motor_to_motor_mm", 700.0),
-        ("airframe.ixx_kgm2", 0.161),
-        ("airframe.iyy_kgm2", 0.308),
-        ("airframe.izz_kgm2", 0.332),
-        ("airframe.kv_rpm_per_volt", 1089.0),
-        ("airframe.ct_ns2", 1.15e-3),
-        ("airframe.cq_nms2", 1.06e-7),
+        (Key::AIRFRAME_MASS_KG, 7.34),
+        (Key::AIRFRAME_MOTOR_TO_MOTOR_MM, 700.0),
+        (Key::AIRFRAME_IXX_KGM2, 0.161),
+        (Key::AIRFRAME_IYY_KGM2, 0.308),
+        (Key::AIRFRAME_IZZ_KGM2, 0.332),
+        (Key::AIRFRAME_KV_RPM_PER_VOLT, 1089.0),
+        (Key::AIRFRAME_CT_NS2, 1.15e-3),
+        (Key::AIRFRAME_CQ_NMS2, 1.06e-7),
     ] {
         assert_eq!(set.get(key), value, "{key}");
     }
@@ -103,7 +103,7 @@ fn typical_cq_overlay_changes_only_cq() {
     let overlay = repo_path("params/firedrone-typical-cq.toml");
     let both = ParamSet::load(&[repo_path("params/firedrone.toml"), overlay.clone()]).unwrap();
     for (def, v) in both.iter() {
-        if def.key == "airframe.cq_nms2" {
+        if def.key == Key::AIRFRAME_CQ_NMS2 {
             assert!((v - 0.016 * 1.15e-3).abs() < 1e-12);
             assert_eq!(both.origin(def.key), overlay.as_path());
         } else {

@@ -7,7 +7,7 @@ mod set;
 mod vehicle;
 
 pub use error::ParamError;
-pub use registry::{LINKED, PARAMS, ParamDef, index_of, index_of_mav_name, linked, resolve};
+pub use registry::{Key, LINKED, PARAMS, ParamDef, index_of, index_of_mav_name, linked, resolve};
 pub use set::{ParamSet, format_number, markdown_table};
 pub use vehicle::{
     AutopilotConfig, BatteryConfig, EkfFailsafeAction, FailsafeAction, FailsafeConfig, FenceConfig,

@@ -1,11 +1,19 @@
 //! Every parameter the vehicle has: its key in the TOML files, unit, valid range and meaning.
 //! The files in `params/` must set each of these; nothing else is accepted.
+//!
+//! The registry is the table at the bottom of this file, one parameter a line. Each line also
+//! names the parameter's [`Key`] constant (`Key::AIRFRAME_MASS_KG` for `airframe.mass_kg`), so
+//! code that reads a parameter names it with a constant the compiler checks. Adding a
+//! parameter is adding its line, its value to `params/firedrone.toml` (with its `# assumed:`
+//! reason) and README's table again (`firedrone-sitl params --markdown`).
+
+use std::fmt;
 
 /// One parameter's definition.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamDef {
     /// `section.name` as written in the TOML files.
-    pub key: &'static str,
+    pub key: Key,
     /// Name on MAVLink (at most 16 characters; ArduPilot's name where the meaning is the same).
     pub mav_name: &'static str,
     /// MAVLink value = file value × this (100 where ArduPilot speaks cm, cm/s or centidegrees).
@@ -18,1507 +26,247 @@ pub struct ParamDef {
     pub doc: &'static str,
 }
 
-#[allow(clippy::too_many_arguments)]
-const fn def(
-    key: &'static str,
-    mav_name: &'static str,
-    mav_scale: f64,
-    unit: &'static str,
-    min: f64,
-    min_exclusive: bool,
-    max: f64,
-    doc: &'static str,
-) -> ParamDef {
-    ParamDef {
-        key,
-        mav_name,
-        mav_scale,
-        unit,
-        min,
-        min_exclusive,
-        max,
-        doc,
+/// A parameter named in code: one constant per registry line (`Key::AIRFRAME_MASS_KG`), so a
+/// key that does not exist does not compile. Names that come from outside (files, MAVLink,
+/// `--vary`) are looked up by string: [`Key::named`], [`index_of`], [`index_of_mav_name`],
+/// [`resolve`]. Shown (`{}`) as its file key.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Key {
+    index: usize,
+    name: &'static str,
+}
+
+impl Key {
+    /// Position in [`PARAMS`] (the MAVLink parameter index).
+    pub const fn index(self) -> usize {
+        self.index
+    }
+
+    /// `section.name` as written in the TOML files.
+    pub const fn name(self) -> &'static str {
+        self.name
+    }
+
+    pub fn def(self) -> &'static ParamDef {
+        &PARAMS[self.index]
+    }
+
+    /// The parameter at `index` in registry order.
+    pub fn from_index(index: usize) -> Option<Key> {
+        PARAMS.get(index).map(|d| d.key)
+    }
+
+    /// The parameter whose file key is `key` (`airframe.mass_kg`).
+    pub fn named(key: &str) -> Option<Key> {
+        PARAMS.iter().map(|d| d.key).find(|k| k.name == key)
+    }
+}
+
+impl fmt::Display for Key {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name)
+    }
+}
+
+impl fmt::Debug for Key {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Key({})", self.name)
     }
 }
 
 const POSITIVE: bool = true;
 const ZERO_OK: bool = false;
 
-/// The registry, in file order.
-pub const PARAMS: &[ParamDef] = &[
+/// Defines [`PARAMS`] and a [`Key`] constant per line, from the one table below.
+macro_rules! registry {
+    ($($name:ident, $key:literal, $mav:literal, $scale:literal, $unit:literal, $min:literal,
+       $kind:ident, $max:literal, $doc:literal;)*) => {
+        /// Registry positions: the compiler numbers them and refuses a constant twice.
+        #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+        enum Slot { $($name),* }
+
+        impl Key {
+            $(
+                #[doc = concat!("`", $key, "` (", $mav, "): ", $doc)]
+                pub const $name: Key = Key { index: Slot::$name as usize, name: $key };
+            )*
+        }
+
+        /// The registry, in file order.
+        pub const PARAMS: &[ParamDef] = &[$(
+            ParamDef {
+                key: Key::$name,
+                mav_name: $mav,
+                mav_scale: $scale,
+                unit: $unit,
+                min: $min,
+                min_exclusive: $kind,
+                max: $max,
+                doc: $doc,
+            },
+        )*];
+
+        /// Each line's constant, as written (the tests check it spells the key).
+        #[cfg(test)]
+        const CONSTANT_NAMES: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+// One parameter a line: its constant, file key, MAVLink name, MAVLink scale (MAVLink value =
+// file value × scale), unit in the file, minimum, whether the minimum itself is allowed
+// (POSITIVE: no), maximum, meaning.
+registry! {
+    // constant                       file key                            MAVLink             scale  unit           min  kind              max  meaning
     // Table 1 of the paper.
-    def(
-        "airframe.mass_kg",
-        "FD_MASS",
-        1.0,
-        "kg",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "take-off mass with one rocket loaded",
-    ),
-    def(
-        "airframe.motor_to_motor_mm",
-        "FD_FRAME_MM",
-        1.0,
-        "mm",
-        0.0,
-        POSITIVE,
-        10_000.0,
-        "X-frame diagonal; arm = half of it",
-    ),
-    def(
-        "airframe.ixx_kgm2",
-        "FD_IXX",
-        1.0,
-        "kg·m²",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "roll inertia (eq 16)",
-    ),
-    def(
-        "airframe.iyy_kgm2",
-        "FD_IYY",
-        1.0,
-        "kg·m²",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "pitch inertia (eq 16)",
-    ),
-    def(
-        "airframe.izz_kgm2",
-        "FD_IZZ",
-        1.0,
-        "kg·m²",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "yaw inertia (eq 16)",
-    ),
-    def(
-        "airframe.kv_rpm_per_volt",
-        "FD_MOT_KV",
-        1.0,
-        "rpm/V",
-        0.0,
-        ZERO_OK,
-        100_000.0,
-        "motor KV (informational: the model has no battery voltage)",
-    ),
-    def(
-        "airframe.ct_ns2",
-        "FD_CT",
-        1.0,
-        "N·s²",
-        0.0,
-        POSITIVE,
-        1.0,
-        "thrust coefficient, F = c_t ω² (eq 2)",
-    ),
-    def(
-        "airframe.cq_nms2",
-        "FD_CQ",
-        1.0,
-        "N·m·s²",
-        0.0,
-        POSITIVE,
-        1.0,
-        "rotor reaction torque coefficient, c_q ω² (eq 7)",
-    ),
+    AIRFRAME_MASS_KG,                 "airframe.mass_kg",                 "FD_MASS",            1.0, "kg",          0.0, POSITIVE,      1000.0, "take-off mass with one rocket loaded";
+    AIRFRAME_MOTOR_TO_MOTOR_MM,       "airframe.motor_to_motor_mm",       "FD_FRAME_MM",        1.0, "mm",          0.0, POSITIVE,    10_000.0, "X-frame diagonal; arm = half of it";
+    AIRFRAME_IXX_KGM2,                "airframe.ixx_kgm2",                "FD_IXX",             1.0, "kg·m²",       0.0, POSITIVE,      1000.0, "roll inertia (eq 16)";
+    AIRFRAME_IYY_KGM2,                "airframe.iyy_kgm2",                "FD_IYY",             1.0, "kg·m²",       0.0, POSITIVE,      1000.0, "pitch inertia (eq 16)";
+    AIRFRAME_IZZ_KGM2,                "airframe.izz_kgm2",                "FD_IZZ",             1.0, "kg·m²",       0.0, POSITIVE,      1000.0, "yaw inertia (eq 16)";
+    AIRFRAME_KV_RPM_PER_VOLT,         "airframe.kv_rpm_per_volt",         "FD_MOT_KV",          1.0, "rpm/V",       0.0, ZERO_OK,    100_000.0, "motor KV (informational: the model has no battery voltage)";
+    AIRFRAME_CT_NS2,                  "airframe.ct_ns2",                  "FD_CT",              1.0, "N·s²",        0.0, POSITIVE,         1.0, "thrust coefficient, F = c_t ω² (eq 2)";
+    AIRFRAME_CQ_NMS2,                 "airframe.cq_nms2",                 "FD_CQ",              1.0, "N·m·s²",      0.0, POSITIVE,         1.0, "rotor reaction torque coefficient, c_q ω² (eq 7)";
     // Not in the paper.
-    def(
-        "airframe.rotor_inertia_kgm2",
-        "FD_JR",
-        1.0,
-        "kg·m²",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "rotor + bell inertia J_r (erratum 7)",
-    ),
-    def(
-        "airframe.omega_max_radps",
-        "FD_WMAX",
-        1.0,
-        "rad/s",
-        0.0,
-        POSITIVE,
-        100_000.0,
-        "highest rotor speed",
-    ),
-    def(
-        "airframe.motor_time_constant_s",
-        "FD_MOT_TAU",
-        1.0,
-        "s",
-        0.0,
-        POSITIVE,
-        10.0,
-        "first-order motor lag",
-    ),
-    def(
-        "airframe.drag_coefficient_ns2pm2",
-        "SIM_DRAG",
-        1.0,
-        "N·s²/m²",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "quadratic body drag k in F = −k|v|v (0 = off)",
-    ),
-    def(
-        "environment.gravity_mps2",
-        "SIM_GRAVITY",
-        1.0,
-        "m/s²",
-        0.0,
-        POSITIVE,
-        100.0,
-        "gravitational acceleration",
-    ),
-    def(
-        "sim.physics_rate_hz",
-        "SIM_RATE_HZ",
-        1.0,
-        "Hz",
-        50.0,
-        ZERO_OK,
-        100_000.0,
-        "RK4 steps per simulated second; must divide 1 000 000",
-    ),
-    def(
-        "sim.speedup",
-        "SIM_SPEEDUP",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        100_000.0,
-        "simulated seconds per wall second when running the vehicle (0: as fast as possible)",
-    ),
-    def(
-        "wind.speed_mps",
-        "SIM_WIND_SPD",
-        1.0,
-        "m/s",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "mean wind speed at full strength (SIM_WIND_SPD)",
-    ),
-    def(
-        "wind.from_deg",
-        "SIM_WIND_DIR",
-        1.0,
-        "deg",
-        0.0,
-        ZERO_OK,
-        360.0,
-        "direction the wind comes from, clockwise from north (SIM_WIND_DIR)",
-    ),
-    def(
-        "wind.turbulence_mps",
-        "SIM_WIND_TURB",
-        1.0,
-        "m/s",
-        0.0,
-        ZERO_OK,
-        20.0,
-        "Dryden vertical intensity σ_w (MIL-F-8785C); the horizontal σ follows with height",
-    ),
-    def(
-        "wind.time_constant_s",
-        "SIM_WIND_TC",
-        1.0,
-        "s",
-        0.0,
-        ZERO_OK,
-        600.0,
-        "time over which changes of the mean wind take effect (SIM_WIND_TC)",
-    ),
-    def(
-        "wind.vertical_deg",
-        "SIM_WIND_DIR_Z",
-        1.0,
-        "deg",
-        -90.0,
-        ZERO_OK,
-        90.0,
-        "vertical direction: 0 horizontal, 90 pure updraft (SIM_WIND_DIR_Z)",
-    ),
-    def(
-        "wind.profile",
-        "SIM_WIND_T",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        2.0,
-        "height profile: 0 square law, 1 none, 2 linear (SIM_WIND_T)",
-    ),
-    def(
-        "wind.profile_alt_m",
-        "SIM_WIND_T_ALT",
-        1.0,
-        "m",
-        0.0,
-        POSITIVE,
-        10000.0,
-        "height at which the wind reaches full strength (SIM_WIND_T_ALT)",
-    ),
-    def(
-        "wind.profile_coef",
-        "SIM_WIND_T_COEF",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "linear profile coefficient (SIM_WIND_T_COEF)",
-    ),
-    def(
-        "sensors.seed",
-        "SIM_SEED",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        16777215.0,
-        "seed of every random process (sensor noise, turbulence)",
-    ),
-    def(
-        "sensors.ekf_type",
-        "AHRS_EKF_TYPE",
-        1.0,
-        "",
-        3.0,
-        ZERO_OK,
-        10.0,
-        "estimator: 3 the fused estimate (in EKF3's place), 10 the true state (ArduPilot's SITL type)",
-    ),
-    def(
-        "sensors.gps1_enable",
-        "SIM_GPS1_ENABLE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "GPS on (ArduPilot 4.6 name; SIM_GPS_DISABLE is its inverse)",
-    ),
-    def(
-        "sensors.gps_disable",
-        "SIM_GPS_DISABLE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "GPS off (pre-4.6 name; always 1 − SIM_GPS1_ENABLE)",
-    ),
-    def(
-        "sensors.gps1_hz",
-        "SIM_GPS1_HZ",
-        1.0,
-        "Hz",
-        1.0,
-        ZERO_OK,
-        50.0,
-        "GPS fix rate",
-    ),
-    def(
-        "sensors.gps1_lag_ms",
-        "SIM_GPS1_LAG_MS",
-        1.0,
-        "ms",
-        0.0,
-        ZERO_OK,
-        900.0,
-        "GPS lag",
-    ),
-    def(
-        "sensors.gps_lag_ms",
-        "SIM_GPS_LAG_MS",
-        1.0,
-        "ms",
-        0.0,
-        ZERO_OK,
-        900.0,
-        "GPS lag (pre-4.6 name of SIM_GPS1_LAG_MS)",
-    ),
-    def(
-        "sensors.gps1_noise_m",
-        "SIM_GPS1_NOISE",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "GPS position noise, one standard deviation per axis",
-    ),
-    def(
-        "sensors.gps_noise_m",
-        "SIM_GPS_NOISE",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "GPS position noise (pre-4.6 name of SIM_GPS1_NOISE)",
-    ),
-    def(
-        "sensors.gps1_numsats",
-        "SIM_GPS1_NUMSATS",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        50.0,
-        "satellites in view",
-    ),
-    def(
-        "sensors.gps_numsats",
-        "SIM_GPS_NUMSATS",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        50.0,
-        "satellites in view (pre-4.6 name of SIM_GPS1_NUMSATS)",
-    ),
-    def(
-        "sensors.gps1_glitch_x_deg",
-        "SIM_GPS1_GLTCH_X",
-        1.0,
-        "deg",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "GPS glitch: latitude offset",
-    ),
-    def(
-        "sensors.gps1_glitch_y_deg",
-        "SIM_GPS1_GLTCH_Y",
-        1.0,
-        "deg",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "GPS glitch: longitude offset",
-    ),
-    def(
-        "sensors.gps1_glitch_z_m",
-        "SIM_GPS1_GLTCH_Z",
-        1.0,
-        "m",
-        -1000.0,
-        ZERO_OK,
-        1000.0,
-        "GPS glitch: altitude offset",
-    ),
-    def(
-        "sensors.gps_glitch_x_deg",
-        "SIM_GPS_GLITCH_X",
-        1.0,
-        "deg",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "GPS glitch latitude offset (pre-4.6 name of SIM_GPS1_GLTCH_X)",
-    ),
-    def(
-        "sensors.gps_glitch_y_deg",
-        "SIM_GPS_GLITCH_Y",
-        1.0,
-        "deg",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "GPS glitch longitude offset (pre-4.6 name of SIM_GPS1_GLTCH_Y)",
-    ),
-    def(
-        "sensors.gps_glitch_z_m",
-        "SIM_GPS_GLITCH_Z",
-        1.0,
-        "m",
-        -1000.0,
-        ZERO_OK,
-        1000.0,
-        "GPS glitch altitude offset (pre-4.6 name of SIM_GPS1_GLTCH_Z)",
-    ),
-    def(
-        "sensors.baro_noise_m",
-        "SIM_BARO_RND",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "barometer altitude noise, one standard deviation",
-    ),
-    def(
-        "sensors.baro_drift_mps",
-        "SIM_BARO_DRIFT",
-        1.0,
-        "m/s",
-        -10.0,
-        ZERO_OK,
-        10.0,
-        "barometer drift rate",
-    ),
-    def(
-        "sensors.baro_disable",
-        "SIM_BARO_DISABLE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "barometer off",
-    ),
-    def(
-        "sensors.baro_glitch_m",
-        "SIM_BARO_GLITCH",
-        1.0,
-        "m",
-        -1000.0,
-        ZERO_OK,
-        1000.0,
-        "barometer altitude offset",
-    ),
-    def(
-        "sensors.acc1_noise_mps2",
-        "SIM_ACC1_RND",
-        1.0,
-        "m/s²",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "accelerometer noise while the motors turn",
-    ),
-    def(
-        "sensors.gyr1_noise_dps",
-        "SIM_GYR1_RND",
-        1.0,
-        "deg/s",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "gyro noise while the motors turn",
-    ),
-    def(
-        "sensors.acc1_bias_x_mps2",
-        "SIM_ACC1_BIAS_X",
-        1.0,
-        "m/s²",
-        -10.0,
-        ZERO_OK,
-        10.0,
-        "accelerometer bias, body x",
-    ),
-    def(
-        "sensors.acc1_bias_y_mps2",
-        "SIM_ACC1_BIAS_Y",
-        1.0,
-        "m/s²",
-        -10.0,
-        ZERO_OK,
-        10.0,
-        "accelerometer bias, body y",
-    ),
-    def(
-        "sensors.acc1_bias_z_mps2",
-        "SIM_ACC1_BIAS_Z",
-        1.0,
-        "m/s²",
-        -10.0,
-        ZERO_OK,
-        10.0,
-        "accelerometer bias, body z",
-    ),
-    def(
-        "sensors.gyr1_bias_x_radps",
-        "SIM_GYR1_BIAS_X",
-        1.0,
-        "rad/s",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "gyro bias, body x",
-    ),
-    def(
-        "sensors.gyr1_bias_y_radps",
-        "SIM_GYR1_BIAS_Y",
-        1.0,
-        "rad/s",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "gyro bias, body y",
-    ),
-    def(
-        "sensors.gyr1_bias_z_radps",
-        "SIM_GYR1_BIAS_Z",
-        1.0,
-        "rad/s",
-        -1.0,
-        ZERO_OK,
-        1.0,
-        "gyro bias, body z",
-    ),
-    def(
-        "sensors.ins_thr_min",
-        "SIM_INS_THR_MIN",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "IMU noise applies above this fraction of the largest rotor speed",
-    ),
-    def(
-        "sensors.accel1_fail",
-        "SIM_ACCEL1_FAIL",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "accelerometer failed",
-    ),
-    def(
-        "sensors.mag_noise_mgauss",
-        "SIM_MAG_RND",
-        1.0,
-        "mGauss",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "compass noise",
-    ),
-    def(
-        "sensors.mag1_fail",
-        "SIM_MAG1_FAIL",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "compass failed",
-    ),
-    def(
-        "faults.engine_fail",
-        "SIM_ENGINE_FAIL",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        15.0,
-        "motors (ArduCopter outputs, bit 0 = output 1) whose thrust SIM_ENGINE_MUL scales",
-    ),
-    def(
-        "faults.engine_mul",
-        "SIM_ENGINE_MUL",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "thrust factor of the motors in SIM_ENGINE_FAIL",
-    ),
-    def(
-        "faults.batt_voltage_v",
-        "SIM_BATT_VOLTAGE",
-        1.0,
-        "V",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "battery voltage the monitor reads (0: the battery model's)",
-    ),
-    def(
-        "faults.rc_fail",
-        "SIM_RC_FAIL",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        2.0,
-        "RC: 0 ok, 1 no pulses (sticks lost), 2 neutral sticks with throttle low",
-    ),
-    def(
-        "faults.shove_x_mps2",
-        "SIM_SHOVE_X",
-        1.0,
-        "m/s²",
-        -100.0,
-        ZERO_OK,
-        100.0,
-        "shove: acceleration along body x",
-    ),
-    def(
-        "faults.shove_y_mps2",
-        "SIM_SHOVE_Y",
-        1.0,
-        "m/s²",
-        -100.0,
-        ZERO_OK,
-        100.0,
-        "shove: acceleration along body y",
-    ),
-    def(
-        "faults.shove_z_mps2",
-        "SIM_SHOVE_Z",
-        1.0,
-        "m/s²",
-        -100.0,
-        ZERO_OK,
-        100.0,
-        "shove: acceleration along body z",
-    ),
-    def(
-        "faults.shove_time_ms",
-        "SIM_SHOVE_TIME",
-        1.0,
-        "ms",
-        0.0,
-        ZERO_OK,
-        60000.0,
-        "shove duration; setting it starts the shove, and it returns to 0 after",
-    ),
-    def(
-        "control.outer_rate_hz",
-        "FD_OUTER_HZ",
-        1.0,
-        "Hz",
-        1.0,
-        ZERO_OK,
-        100_000.0,
-        "rate of the position, velocity and heading loops (the attitude and rate loops run every physics step)",
-    ),
-    def(
-        "control.pos_xy_p",
-        "PSC_POSXY_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "horizontal position P",
-    ),
-    def(
-        "control.pos_z_p",
-        "PSC_POSZ_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "vertical position P",
-    ),
-    def(
-        "control.vel_xy_p",
-        "PSC_VELXY_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "horizontal velocity P",
-    ),
-    def(
-        "control.vel_xy_i",
-        "PSC_VELXY_I",
-        1.0,
-        "1/s²",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "horizontal velocity I",
-    ),
-    def(
-        "control.vel_z_p",
-        "PSC_VELZ_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "vertical velocity P",
-    ),
-    def(
-        "control.vel_z_i",
-        "PSC_VELZ_I",
-        1.0,
-        "1/s²",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "vertical velocity I",
-    ),
-    def(
-        "control.att_rp_p",
-        "FD_ATT_RP_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "roll/pitch attitude P",
-    ),
-    def(
-        "control.att_yaw_p",
-        "ATC_ANG_YAW_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        100.0,
-        "heading P",
-    ),
-    def(
-        "control.rate_rp_p",
-        "FD_RATE_RP_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "roll/pitch rate P (angular acceleration per rate error)",
-    ),
-    def(
-        "control.rate_rp_i",
-        "FD_RATE_RP_I",
-        1.0,
-        "1/s²",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "roll/pitch rate I",
-    ),
-    def(
-        "control.rate_yaw_p",
-        "FD_RATE_Y_P",
-        1.0,
-        "1/s",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "yaw rate P",
-    ),
-    def(
-        "control.rate_yaw_i",
-        "FD_RATE_Y_I",
-        1.0,
-        "1/s²",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "yaw rate I",
-    ),
-    def(
-        "limits.speed_xy_mps",
-        "WPNAV_SPEED",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        50.0,
-        "horizontal speed limit (WPNAV_SPEED)",
-    ),
-    def(
-        "limits.speed_up_mps",
-        "WPNAV_SPEED_UP",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        20.0,
-        "climb rate limit (WPNAV_SPEED_UP)",
-    ),
-    def(
-        "limits.speed_down_mps",
-        "WPNAV_SPEED_DN",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        20.0,
-        "descent rate limit (WPNAV_SPEED_DN)",
-    ),
-    def(
-        "limits.accel_xy_mps2",
-        "WPNAV_ACCEL",
-        100.0,
-        "m/s²",
-        0.0,
-        POSITIVE,
-        20.0,
-        "horizontal acceleration limit (WPNAV_ACCEL)",
-    ),
-    def(
-        "limits.accel_z_mps2",
-        "WPNAV_ACCEL_Z",
-        100.0,
-        "m/s²",
-        0.0,
-        POSITIVE,
-        20.0,
-        "vertical acceleration limit (WPNAV_ACCEL_Z)",
-    ),
-    def(
-        "limits.tilt_max_deg",
-        "ANGLE_MAX",
-        100.0,
-        "deg",
-        0.0,
-        POSITIVE,
-        80.0,
-        "largest lean angle (ANGLE_MAX)",
-    ),
-    def(
-        "limits.yaw_rate_max_degps",
-        "ATC_RATE_Y_MAX",
-        1.0,
-        "deg/s",
-        0.0,
-        POSITIVE,
-        720.0,
-        "largest heading rate",
-    ),
-    def(
-        "limits.yaw_accel_share",
-        "FD_YAW_ACC_SHR",
-        1.0,
-        "",
-        0.0,
-        POSITIVE,
-        1.0,
-        "share of the hover yaw authority heading changes plan with",
-    ),
-    def(
-        "limits.omega_min_radps",
-        "FD_WMIN",
-        1.0,
-        "rad/s",
-        0.0,
-        ZERO_OK,
-        100_000.0,
-        "lowest rotor speed in flight (MOT_SPIN_MIN)",
-    ),
-    def(
-        "limits.omega_spin_armed_radps",
-        "FD_WSPIN",
-        1.0,
-        "rad/s",
-        0.0,
-        ZERO_OK,
-        100_000.0,
-        "rotor speed armed on the ground (MOT_SPIN_ARM)",
-    ),
-    def(
-        "landing.speed_mps",
-        "LAND_SPEED",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        10.0,
-        "final descent rate (LAND_SPEED)",
-    ),
-    def(
-        "landing.alt_low_m",
-        "LAND_ALT_LOW",
-        100.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "below this height the final descent rate applies (LAND_ALT_LOW)",
-    ),
-    def(
-        "vehicle.sysid",
-        "SYSID_THISMAV",
-        1.0,
-        "",
-        1.0,
-        ZERO_OK,
-        254.0,
-        "MAVLink system id of this vehicle",
-    ),
-    def(
-        "vehicle.takeoff_alt_m",
-        "PILOT_TKOFF_ALT",
-        100.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "default take-off height when a command gives none",
-    ),
-    def(
-        "vehicle.rtl_alt_m",
-        "RTL_ALT",
-        100.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "RTL climbs to at least this height above home before returning",
-    ),
-    def(
-        "vehicle.arming_check",
-        "ARMING_CHECK",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "1: pre-arm checks on; 0: skip them",
-    ),
-    def(
-        "vehicle.disarm_delay_s",
-        "DISARM_DELAY",
-        1.0,
-        "s",
-        0.0,
-        ZERO_OK,
-        127.0,
-        "disarm this long after landing (0: never)",
-    ),
-    def(
-        "vehicle.gcs_timeout_s",
-        "FD_VEL_TIMEOUT",
-        1.0,
-        "s",
-        0.1,
-        ZERO_OK,
-        60.0,
-        "a guided velocity not refreshed for this long becomes a hold",
-    ),
-    def(
-        "battery.capacity_mah",
-        "BATT_CAPACITY",
-        1.0,
-        "mAh",
-        0.0,
-        POSITIVE,
-        1_000_000.0,
-        "battery capacity",
-    ),
-    def(
-        "battery.voltage_full_v",
-        "FD_BATT_VFULL",
-        1.0,
-        "V",
-        0.0,
-        POSITIVE,
-        100.0,
-        "battery voltage when full",
-    ),
-    def(
-        "battery.voltage_empty_v",
-        "FD_BATT_VEMPTY",
-        1.0,
-        "V",
-        0.0,
-        POSITIVE,
-        100.0,
-        "battery voltage when empty",
-    ),
-    def(
-        "battery.efficiency",
-        "FD_BATT_EFF",
-        1.0,
-        "",
-        0.0,
-        POSITIVE,
-        1.0,
-        "share of battery power that reaches the rotors as induced power",
-    ),
-    def(
-        "rocket.mass_kg",
-        "FD_RKT_MASS",
-        1.0,
-        "kg",
-        0.0,
-        POSITIVE,
-        100.0,
-        "mass of one rocket (the paper cites 1.3–1.5 kg extinguishing balls)",
-    ),
-    def(
-        "rocket.x_m",
-        "FD_RKT_X",
-        1.0,
-        "m",
-        -5.0,
-        ZERO_OK,
-        5.0,
-        "rocket centre ahead of the loaded centre of gravity (paper x_rocket)",
-    ),
-    def(
-        "rocket.z_m",
-        "FD_RKT_Z",
-        1.0,
-        "m",
-        -5.0,
-        ZERO_OK,
-        5.0,
-        "rocket centre above the loaded centre of gravity (paper z_rocket; negative = below)",
-    ),
-    def(
-        "rocket.length_m",
-        "FD_RKT_LEN",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        5.0,
-        "rocket length (a uniform rod along x_b for the inertia change)",
-    ),
-    def(
-        "rocket.friction_n",
-        "FD_RKT_FMS",
-        1.0,
-        "N",
-        0.0,
-        ZERO_OK,
-        10_000.0,
-        "F_ms: friction on the vehicle while the rocket is in the tube (eq 21)",
-    ),
-    def(
-        "rocket.pitch_moment_nm",
-        "FD_RKT_MMS",
-        1.0,
-        "N·m",
-        -1000.0,
-        ZERO_OK,
-        1000.0,
-        "M_ms: pitch moment while the rocket is in the tube (eq 21, erratum 5)",
-    ),
-    def(
-        "rocket.pulse_ms",
-        "FD_RKT_TAU",
-        1.0,
-        "ms",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "τ: how long the rocket is in the tube",
-    ),
-    def(
-        "rocket.muzzle_speed_mps",
-        "FD_RKT_V0",
-        1.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        1000.0,
-        "rocket speed relative to the vehicle at the muzzle",
-    ),
-    def(
-        "rocket.drag_per_mass",
-        "FD_RKT_DRAG",
-        1.0,
-        "1/m",
-        0.0,
-        ZERO_OK,
-        10.0,
-        "rocket quadratic drag k/m (0: none)",
-    ),
-    def(
-        "launcher.rounds",
-        "LNCH_ROUNDS",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        16.0,
-        "rockets in the magazine at start (the airframe mass includes them)",
-    ),
-    def(
-        "launcher.max_speed_mps",
-        "LNCH_MAX_SPD",
-        1.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        20.0,
-        "firing refused above this speed",
-    ),
-    def(
-        "launcher.max_tilt_deg",
-        "LNCH_MAX_TILT",
-        1.0,
-        "deg",
-        0.0,
-        POSITIVE,
-        45.0,
-        "firing refused above this tilt",
-    ),
-    def(
-        "launcher.range_min_m",
-        "LNCH_RNG_MIN",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "firing refused nearer than this to the target window (0: no check)",
-    ),
-    def(
-        "launcher.range_max_m",
-        "LNCH_RNG_MAX",
-        1.0,
-        "m",
-        0.0,
-        ZERO_OK,
-        1000.0,
-        "firing refused farther than this from the target window (0: no check)",
-    ),
-    def(
-        "launcher.servo_channel",
-        "LNCH_SERVO_CH",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        16.0,
-        "DO_SET_SERVO on this output fires (0: off; 1-4 are the motors)",
-    ),
-    def(
-        "launcher.servo_fire_pwm",
-        "LNCH_SERVO_PWM",
-        1.0,
-        "us",
-        800.0,
-        ZERO_OK,
-        2200.0,
-        "DO_SET_SERVO at or above this PWM on LNCH_SERVO_CH fires",
-    ),
-    def(
-        "mission.wp_radius_m",
-        "WPNAV_RADIUS",
-        100.0,
-        "m",
-        0.05,
-        ZERO_OK,
-        10.0,
-        "a mission waypoint counts as reached this close (WPNAV_RADIUS)",
-    ),
-    def(
-        "pilot.climb_rate_mps",
-        "PILOT_SPEED_UP",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        5.0,
-        "full-stick climb rate in ALT_HOLD and LOITER (PILOT_SPEED_UP)",
-    ),
-    def(
-        "pilot.descent_rate_mps",
-        "PILOT_SPEED_DN",
-        100.0,
-        "m/s",
-        0.0,
-        ZERO_OK,
-        5.0,
-        "full-stick descent rate (0: PILOT_SPEED_UP) (PILOT_SPEED_DN)",
-    ),
-    def(
-        "pilot.loiter_speed_mps",
-        "LOIT_SPEED",
-        100.0,
-        "m/s",
-        0.0,
-        POSITIVE,
-        20.0,
-        "full-stick horizontal speed in LOITER (LOIT_SPEED)",
-    ),
-    def(
-        "pilot.loiter_accel_mps2",
-        "LOIT_ACC_MAX",
-        100.0,
-        "m/s/s",
-        0.0,
-        POSITIVE,
-        10.0,
-        "LOITER's acceleration toward the stick's velocity (LOIT_ACC_MAX)",
-    ),
-    def(
-        "pilot.loiter_brake_accel_mps2",
-        "LOIT_BRK_ACCEL",
-        100.0,
-        "m/s/s",
-        0.0,
-        POSITIVE,
-        10.0,
-        "LOITER's braking when the stick is released (LOIT_BRK_ACCEL)",
-    ),
-    def(
-        "pilot.yaw_rate_dps",
-        "PILOT_Y_RATE",
-        1.0,
-        "deg/s",
-        0.0,
-        POSITIVE,
-        360.0,
-        "full-stick yaw rate (PILOT_Y_RATE; the airframe's own limit still applies)",
-    ),
-    def(
-        "pilot.yaw_expo",
-        "PILOT_Y_EXPO",
-        1.0,
-        "",
-        -0.5,
-        ZERO_OK,
-        1.0,
-        "yaw stick expo (PILOT_Y_EXPO)",
-    ),
-    def(
-        "pilot.rp_expo",
-        "FD_STK_RP_EXPO",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        0.95,
-        "roll/pitch stick expo (0: linear)",
-    ),
-    def(
-        "pilot.deadzone",
-        "FD_STK_DZ",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        0.3,
-        "roll/pitch/yaw stick dead band, fraction of full stick",
-    ),
-    def(
-        "pilot.throttle_deadzone",
-        "THR_DZ",
-        1.0,
-        "us",
-        0.0,
-        ZERO_OK,
-        300.0,
-        "throttle dead band around mid-stick, of the 1000 us range (THR_DZ)",
-    ),
-    def(
-        "pilot.override_timeout_s",
-        "RC_OVERRIDE_TIME",
-        1.0,
-        "s",
-        0.0,
-        POSITIVE,
-        120.0,
-        "sticks (MANUAL_CONTROL, RC override) older than this are lost (RC_OVERRIDE_TIME)",
-    ),
-    def(
-        "pilot.gcs_sysid",
-        "SYSID_MYGCS",
-        1.0,
-        "",
-        1.0,
-        ZERO_OK,
-        255.0,
-        "the GCS whose sticks and heartbeats count (SYSID_MYGCS)",
-    ),
-    def(
-        "failsafe.gcs_enable",
-        "FS_GCS_ENABLE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        7.0,
-        "GCS heartbeat lost: 0 off, 1 RTL, 3 RTL, 4 LAND, 5 LAND, 6 RTL, 7 BRAKE-or-LAND (FS_GCS_ENABLE)",
-    ),
-    def(
-        "failsafe.gcs_timeout_s",
-        "FS_GCS_TIMEOUT",
-        1.0,
-        "s",
-        2.0,
-        ZERO_OK,
-        120.0,
-        "no GCS heartbeat for this long is a GCS failsafe (FS_GCS_TIMEOUT)",
-    ),
-    def(
-        "failsafe.options",
-        "FS_OPTIONS",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        255.0,
-        "bits: 2 continue AUTO on GCS loss, 8 continue landing, 16 continue pilot modes (FS_OPTIONS)",
-    ),
-    def(
-        "failsafe.batt_low_volt",
-        "BATT_LOW_VOLT",
-        1.0,
-        "V",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "battery low below this voltage (0: off) (BATT_LOW_VOLT)",
-    ),
-    def(
-        "failsafe.batt_low_mah",
-        "BATT_LOW_MAH",
-        1.0,
-        "mAh",
-        0.0,
-        ZERO_OK,
-        1000000.0,
-        "battery low below this remaining capacity (0: off) (BATT_LOW_MAH)",
-    ),
-    def(
-        "failsafe.batt_low_timer_s",
-        "BATT_LOW_TIMER",
-        1.0,
-        "s",
-        0.0,
-        ZERO_OK,
-        120.0,
-        "the voltage must stay low this long (BATT_LOW_TIMER)",
-    ),
-    def(
-        "failsafe.batt_low_action",
-        "BATT_FS_LOW_ACT",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        7.0,
-        "battery low: 0 none, 1 LAND, 2 RTL, 3 RTL, 4 LAND, 6 RTL, 7 BRAKE-or-LAND (BATT_FS_LOW_ACT)",
-    ),
-    def(
-        "failsafe.batt_crt_volt",
-        "BATT_CRT_VOLT",
-        1.0,
-        "V",
-        0.0,
-        ZERO_OK,
-        100.0,
-        "battery critical below this voltage (0: off) (BATT_CRT_VOLT)",
-    ),
-    def(
-        "failsafe.batt_crt_mah",
-        "BATT_CRT_MAH",
-        1.0,
-        "mAh",
-        0.0,
-        ZERO_OK,
-        1000000.0,
-        "battery critical below this remaining capacity (0: off) (BATT_CRT_MAH)",
-    ),
-    def(
-        "failsafe.batt_crt_action",
-        "BATT_FS_CRT_ACT",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        7.0,
-        "battery critical: as BATT_FS_LOW_ACT (BATT_FS_CRT_ACT)",
-    ),
-    def(
-        "failsafe.ekf_action",
-        "FS_EKF_ACTION",
-        1.0,
-        "",
-        1.0,
-        ZERO_OK,
-        3.0,
-        "EKF failsafe: 1 LAND, 2 ALT_HOLD, 3 LAND even in modes without GPS",
-    ),
-    def(
-        "failsafe.ekf_thresh",
-        "FS_EKF_THRESH",
-        1.0,
-        "",
-        0.0,
-        POSITIVE,
-        1.0,
-        "EKF failsafe: test ratio at which a variance counts as bad",
-    ),
-    def(
-        "failsafe.crash_check",
-        "FS_CRASH_CHECK",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "disarm when crashed",
-    ),
-    def(
-        "fence.enable",
-        "FENCE_ENABLE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        1.0,
-        "the geofence is on (FENCE_ENABLE)",
-    ),
-    def(
-        "fence.kind",
-        "FENCE_TYPE",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        15.0,
-        "bits: 1 max altitude, 2 circle around home (4 polygon, 8 min altitude: not simulated) (FENCE_TYPE)",
-    ),
-    def(
-        "fence.action",
-        "FENCE_ACTION",
-        1.0,
-        "",
-        0.0,
-        ZERO_OK,
-        5.0,
-        "breach: 0 report, 1 RTL-or-LAND, 2 LAND, 3 RTL, 4 BRAKE-or-LAND, 5 RTL (FENCE_ACTION)",
-    ),
-    def(
-        "fence.radius_m",
-        "FENCE_RADIUS",
-        1.0,
-        "m",
-        30.0,
-        ZERO_OK,
-        10000.0,
-        "circle fence radius around home (FENCE_RADIUS)",
-    ),
-    def(
-        "fence.alt_max_m",
-        "FENCE_ALT_MAX",
-        1.0,
-        "m",
-        10.0,
-        ZERO_OK,
-        1000.0,
-        "altitude fence above home (FENCE_ALT_MAX)",
-    ),
-    def(
-        "fence.margin_m",
-        "FENCE_MARGIN",
-        1.0,
-        "m",
-        1.0,
-        ZERO_OK,
-        10.0,
-        "guided targets must stay this far inside the fence (FENCE_MARGIN)",
-    ),
-];
+    AIRFRAME_ROTOR_INERTIA_KGM2,      "airframe.rotor_inertia_kgm2",      "FD_JR",              1.0, "kg·m²",       0.0, ZERO_OK,          1.0, "rotor + bell inertia J_r (erratum 7)";
+    AIRFRAME_OMEGA_MAX_RADPS,         "airframe.omega_max_radps",         "FD_WMAX",            1.0, "rad/s",       0.0, POSITIVE,   100_000.0, "highest rotor speed";
+    AIRFRAME_MOTOR_TIME_CONSTANT_S,   "airframe.motor_time_constant_s",   "FD_MOT_TAU",         1.0, "s",           0.0, POSITIVE,        10.0, "first-order motor lag";
+    AIRFRAME_DRAG_COEFFICIENT_NS2PM2, "airframe.drag_coefficient_ns2pm2", "SIM_DRAG",           1.0, "N·s²/m²",     0.0, ZERO_OK,        100.0, "quadratic body drag k in F = −k|v|v (0 = off)";
+    ENVIRONMENT_GRAVITY_MPS2,         "environment.gravity_mps2",         "SIM_GRAVITY",        1.0, "m/s²",        0.0, POSITIVE,       100.0, "gravitational acceleration";
+    SIM_PHYSICS_RATE_HZ,              "sim.physics_rate_hz",              "SIM_RATE_HZ",        1.0, "Hz",         50.0, ZERO_OK,    100_000.0, "RK4 steps per simulated second; must divide 1 000 000";
+    SIM_SPEEDUP,                      "sim.speedup",                      "SIM_SPEEDUP",        1.0, "",            0.0, ZERO_OK,    100_000.0, "simulated seconds per wall second when running the vehicle (0: as fast as possible)";
+    WIND_SPEED_MPS,                   "wind.speed_mps",                   "SIM_WIND_SPD",       1.0, "m/s",         0.0, ZERO_OK,        100.0, "mean wind speed at full strength (SIM_WIND_SPD)";
+    WIND_FROM_DEG,                    "wind.from_deg",                    "SIM_WIND_DIR",       1.0, "deg",         0.0, ZERO_OK,        360.0, "direction the wind comes from, clockwise from north (SIM_WIND_DIR)";
+    WIND_TURBULENCE_MPS,              "wind.turbulence_mps",              "SIM_WIND_TURB",      1.0, "m/s",         0.0, ZERO_OK,         20.0, "Dryden vertical intensity σ_w (MIL-F-8785C); the horizontal σ follows with height";
+    WIND_TIME_CONSTANT_S,             "wind.time_constant_s",             "SIM_WIND_TC",        1.0, "s",           0.0, ZERO_OK,        600.0, "time over which changes of the mean wind take effect (SIM_WIND_TC)";
+    WIND_VERTICAL_DEG,                "wind.vertical_deg",                "SIM_WIND_DIR_Z",     1.0, "deg",       -90.0, ZERO_OK,         90.0, "vertical direction: 0 horizontal, 90 pure updraft (SIM_WIND_DIR_Z)";
+    WIND_PROFILE,                     "wind.profile",                     "SIM_WIND_T",         1.0, "",            0.0, ZERO_OK,          2.0, "height profile: 0 square law, 1 none, 2 linear (SIM_WIND_T)";
+    WIND_PROFILE_ALT_M,               "wind.profile_alt_m",               "SIM_WIND_T_ALT",     1.0, "m",           0.0, POSITIVE,     10000.0, "height at which the wind reaches full strength (SIM_WIND_T_ALT)";
+    WIND_PROFILE_COEF,                "wind.profile_coef",                "SIM_WIND_T_COEF",    1.0, "",            0.0, ZERO_OK,          1.0, "linear profile coefficient (SIM_WIND_T_COEF)";
+    SENSORS_SEED,                     "sensors.seed",                     "SIM_SEED",           1.0, "",            0.0, ZERO_OK,   16777215.0, "seed of every random process (sensor noise, turbulence)";
+    SENSORS_EKF_TYPE,                 "sensors.ekf_type",                 "AHRS_EKF_TYPE",      1.0, "",            3.0, ZERO_OK,         10.0, "estimator: 3 the fused estimate (in EKF3's place), 10 the true state (ArduPilot's SITL type)";
+    SENSORS_GPS1_ENABLE,              "sensors.gps1_enable",              "SIM_GPS1_ENABLE",    1.0, "",            0.0, ZERO_OK,          1.0, "GPS on (ArduPilot 4.6 name; SIM_GPS_DISABLE is its inverse)";
+    SENSORS_GPS_DISABLE,              "sensors.gps_disable",              "SIM_GPS_DISABLE",    1.0, "",            0.0, ZERO_OK,          1.0, "GPS off (pre-4.6 name; always 1 − SIM_GPS1_ENABLE)";
+    SENSORS_GPS1_HZ,                  "sensors.gps1_hz",                  "SIM_GPS1_HZ",        1.0, "Hz",          1.0, ZERO_OK,         50.0, "GPS fix rate";
+    SENSORS_GPS1_LAG_MS,              "sensors.gps1_lag_ms",              "SIM_GPS1_LAG_MS",    1.0, "ms",          0.0, ZERO_OK,        900.0, "GPS lag";
+    SENSORS_GPS_LAG_MS,               "sensors.gps_lag_ms",               "SIM_GPS_LAG_MS",     1.0, "ms",          0.0, ZERO_OK,        900.0, "GPS lag (pre-4.6 name of SIM_GPS1_LAG_MS)";
+    SENSORS_GPS1_NOISE_M,             "sensors.gps1_noise_m",             "SIM_GPS1_NOISE",     1.0, "m",           0.0, ZERO_OK,        100.0, "GPS position noise, one standard deviation per axis";
+    SENSORS_GPS_NOISE_M,              "sensors.gps_noise_m",              "SIM_GPS_NOISE",      1.0, "m",           0.0, ZERO_OK,        100.0, "GPS position noise (pre-4.6 name of SIM_GPS1_NOISE)";
+    SENSORS_GPS1_NUMSATS,             "sensors.gps1_numsats",             "SIM_GPS1_NUMSATS",   1.0, "",            0.0, ZERO_OK,         50.0, "satellites in view";
+    SENSORS_GPS_NUMSATS,              "sensors.gps_numsats",              "SIM_GPS_NUMSATS",    1.0, "",            0.0, ZERO_OK,         50.0, "satellites in view (pre-4.6 name of SIM_GPS1_NUMSATS)";
+    SENSORS_GPS1_GLITCH_X_DEG,        "sensors.gps1_glitch_x_deg",        "SIM_GPS1_GLTCH_X",   1.0, "deg",        -1.0, ZERO_OK,          1.0, "GPS glitch: latitude offset";
+    SENSORS_GPS1_GLITCH_Y_DEG,        "sensors.gps1_glitch_y_deg",        "SIM_GPS1_GLTCH_Y",   1.0, "deg",        -1.0, ZERO_OK,          1.0, "GPS glitch: longitude offset";
+    SENSORS_GPS1_GLITCH_Z_M,          "sensors.gps1_glitch_z_m",          "SIM_GPS1_GLTCH_Z",   1.0, "m",       -1000.0, ZERO_OK,       1000.0, "GPS glitch: altitude offset";
+    SENSORS_GPS_GLITCH_X_DEG,         "sensors.gps_glitch_x_deg",         "SIM_GPS_GLITCH_X",   1.0, "deg",        -1.0, ZERO_OK,          1.0, "GPS glitch latitude offset (pre-4.6 name of SIM_GPS1_GLTCH_X)";
+    SENSORS_GPS_GLITCH_Y_DEG,         "sensors.gps_glitch_y_deg",         "SIM_GPS_GLITCH_Y",   1.0, "deg",        -1.0, ZERO_OK,          1.0, "GPS glitch longitude offset (pre-4.6 name of SIM_GPS1_GLTCH_Y)";
+    SENSORS_GPS_GLITCH_Z_M,           "sensors.gps_glitch_z_m",           "SIM_GPS_GLITCH_Z",   1.0, "m",       -1000.0, ZERO_OK,       1000.0, "GPS glitch altitude offset (pre-4.6 name of SIM_GPS1_GLTCH_Z)";
+    SENSORS_BARO_NOISE_M,             "sensors.baro_noise_m",             "SIM_BARO_RND",       1.0, "m",           0.0, ZERO_OK,        100.0, "barometer altitude noise, one standard deviation";
+    SENSORS_BARO_DRIFT_MPS,           "sensors.baro_drift_mps",           "SIM_BARO_DRIFT",     1.0, "m/s",       -10.0, ZERO_OK,         10.0, "barometer drift rate";
+    SENSORS_BARO_DISABLE,             "sensors.baro_disable",             "SIM_BARO_DISABLE",   1.0, "",            0.0, ZERO_OK,          1.0, "barometer off";
+    SENSORS_BARO_GLITCH_M,            "sensors.baro_glitch_m",            "SIM_BARO_GLITCH",    1.0, "m",       -1000.0, ZERO_OK,       1000.0, "barometer altitude offset";
+    SENSORS_ACC1_NOISE_MPS2,          "sensors.acc1_noise_mps2",          "SIM_ACC1_RND",       1.0, "m/s²",        0.0, ZERO_OK,        100.0, "accelerometer noise while the motors turn";
+    SENSORS_GYR1_NOISE_DPS,           "sensors.gyr1_noise_dps",           "SIM_GYR1_RND",       1.0, "deg/s",       0.0, ZERO_OK,        100.0, "gyro noise while the motors turn";
+    SENSORS_ACC1_BIAS_X_MPS2,         "sensors.acc1_bias_x_mps2",         "SIM_ACC1_BIAS_X",    1.0, "m/s²",      -10.0, ZERO_OK,         10.0, "accelerometer bias, body x";
+    SENSORS_ACC1_BIAS_Y_MPS2,         "sensors.acc1_bias_y_mps2",         "SIM_ACC1_BIAS_Y",    1.0, "m/s²",      -10.0, ZERO_OK,         10.0, "accelerometer bias, body y";
+    SENSORS_ACC1_BIAS_Z_MPS2,         "sensors.acc1_bias_z_mps2",         "SIM_ACC1_BIAS_Z",    1.0, "m/s²",      -10.0, ZERO_OK,         10.0, "accelerometer bias, body z";
+    SENSORS_GYR1_BIAS_X_RADPS,        "sensors.gyr1_bias_x_radps",        "SIM_GYR1_BIAS_X",    1.0, "rad/s",      -1.0, ZERO_OK,          1.0, "gyro bias, body x";
+    SENSORS_GYR1_BIAS_Y_RADPS,        "sensors.gyr1_bias_y_radps",        "SIM_GYR1_BIAS_Y",    1.0, "rad/s",      -1.0, ZERO_OK,          1.0, "gyro bias, body y";
+    SENSORS_GYR1_BIAS_Z_RADPS,        "sensors.gyr1_bias_z_radps",        "SIM_GYR1_BIAS_Z",    1.0, "rad/s",      -1.0, ZERO_OK,          1.0, "gyro bias, body z";
+    SENSORS_INS_THR_MIN,              "sensors.ins_thr_min",              "SIM_INS_THR_MIN",    1.0, "",            0.0, ZERO_OK,          1.0, "IMU noise applies above this fraction of the largest rotor speed";
+    SENSORS_ACCEL1_FAIL,              "sensors.accel1_fail",              "SIM_ACCEL1_FAIL",    1.0, "",            0.0, ZERO_OK,          1.0, "accelerometer failed";
+    SENSORS_MAG_NOISE_MGAUSS,         "sensors.mag_noise_mgauss",         "SIM_MAG_RND",        1.0, "mGauss",      0.0, ZERO_OK,       1000.0, "compass noise";
+    SENSORS_MAG1_FAIL,                "sensors.mag1_fail",                "SIM_MAG1_FAIL",      1.0, "",            0.0, ZERO_OK,          1.0, "compass failed";
+    FAULTS_ENGINE_FAIL,               "faults.engine_fail",               "SIM_ENGINE_FAIL",    1.0, "",            0.0, ZERO_OK,         15.0, "motors (ArduCopter outputs, bit 0 = output 1) whose thrust SIM_ENGINE_MUL scales";
+    FAULTS_ENGINE_MUL,                "faults.engine_mul",                "SIM_ENGINE_MUL",     1.0, "",            0.0, ZERO_OK,          1.0, "thrust factor of the motors in SIM_ENGINE_FAIL";
+    FAULTS_BATT_VOLTAGE_V,            "faults.batt_voltage_v",            "SIM_BATT_VOLTAGE",   1.0, "V",           0.0, ZERO_OK,        100.0, "battery voltage the monitor reads (0: the battery model's)";
+    FAULTS_RC_FAIL,                   "faults.rc_fail",                   "SIM_RC_FAIL",        1.0, "",            0.0, ZERO_OK,          2.0, "RC: 0 ok, 1 no pulses (sticks lost), 2 neutral sticks with throttle low";
+    FAULTS_SHOVE_X_MPS2,              "faults.shove_x_mps2",              "SIM_SHOVE_X",        1.0, "m/s²",     -100.0, ZERO_OK,        100.0, "shove: acceleration along body x";
+    FAULTS_SHOVE_Y_MPS2,              "faults.shove_y_mps2",              "SIM_SHOVE_Y",        1.0, "m/s²",     -100.0, ZERO_OK,        100.0, "shove: acceleration along body y";
+    FAULTS_SHOVE_Z_MPS2,              "faults.shove_z_mps2",              "SIM_SHOVE_Z",        1.0, "m/s²",     -100.0, ZERO_OK,        100.0, "shove: acceleration along body z";
+    FAULTS_SHOVE_TIME_MS,             "faults.shove_time_ms",             "SIM_SHOVE_TIME",     1.0, "ms",          0.0, ZERO_OK,      60000.0, "shove duration; setting it starts the shove, and it returns to 0 after";
+    CONTROL_OUTER_RATE_HZ,            "control.outer_rate_hz",            "FD_OUTER_HZ",        1.0, "Hz",          1.0, ZERO_OK,    100_000.0, "rate of the position, velocity and heading loops (the attitude and rate loops run every physics step)";
+    CONTROL_POS_XY_P,                 "control.pos_xy_p",                 "PSC_POSXY_P",        1.0, "1/s",         0.0, POSITIVE,       100.0, "horizontal position P";
+    CONTROL_POS_Z_P,                  "control.pos_z_p",                  "PSC_POSZ_P",         1.0, "1/s",         0.0, POSITIVE,       100.0, "vertical position P";
+    CONTROL_VEL_XY_P,                 "control.vel_xy_p",                 "PSC_VELXY_P",        1.0, "1/s",         0.0, POSITIVE,       100.0, "horizontal velocity P";
+    CONTROL_VEL_XY_I,                 "control.vel_xy_i",                 "PSC_VELXY_I",        1.0, "1/s²",        0.0, ZERO_OK,        100.0, "horizontal velocity I";
+    CONTROL_VEL_Z_P,                  "control.vel_z_p",                  "PSC_VELZ_P",         1.0, "1/s",         0.0, POSITIVE,       100.0, "vertical velocity P";
+    CONTROL_VEL_Z_I,                  "control.vel_z_i",                  "PSC_VELZ_I",         1.0, "1/s²",        0.0, ZERO_OK,        100.0, "vertical velocity I";
+    CONTROL_ATT_RP_P,                 "control.att_rp_p",                 "FD_ATT_RP_P",        1.0, "1/s",         0.0, POSITIVE,       100.0, "roll/pitch attitude P";
+    CONTROL_ATT_YAW_P,                "control.att_yaw_p",                "ATC_ANG_YAW_P",      1.0, "1/s",         0.0, POSITIVE,       100.0, "heading P";
+    CONTROL_RATE_RP_P,                "control.rate_rp_p",                "FD_RATE_RP_P",       1.0, "1/s",         0.0, POSITIVE,      1000.0, "roll/pitch rate P (angular acceleration per rate error)";
+    CONTROL_RATE_RP_I,                "control.rate_rp_i",                "FD_RATE_RP_I",       1.0, "1/s²",        0.0, ZERO_OK,       1000.0, "roll/pitch rate I";
+    CONTROL_RATE_YAW_P,               "control.rate_yaw_p",               "FD_RATE_Y_P",        1.0, "1/s",         0.0, POSITIVE,      1000.0, "yaw rate P";
+    CONTROL_RATE_YAW_I,               "control.rate_yaw_i",               "FD_RATE_Y_I",        1.0, "1/s²",        0.0, ZERO_OK,       1000.0, "yaw rate I";
+    LIMITS_SPEED_XY_MPS,              "limits.speed_xy_mps",              "WPNAV_SPEED",      100.0, "m/s",         0.0, POSITIVE,        50.0, "horizontal speed limit (WPNAV_SPEED)";
+    LIMITS_SPEED_UP_MPS,              "limits.speed_up_mps",              "WPNAV_SPEED_UP",   100.0, "m/s",         0.0, POSITIVE,        20.0, "climb rate limit (WPNAV_SPEED_UP)";
+    LIMITS_SPEED_DOWN_MPS,            "limits.speed_down_mps",            "WPNAV_SPEED_DN",   100.0, "m/s",         0.0, POSITIVE,        20.0, "descent rate limit (WPNAV_SPEED_DN)";
+    LIMITS_ACCEL_XY_MPS2,             "limits.accel_xy_mps2",             "WPNAV_ACCEL",      100.0, "m/s²",        0.0, POSITIVE,        20.0, "horizontal acceleration limit (WPNAV_ACCEL)";
+    LIMITS_ACCEL_Z_MPS2,              "limits.accel_z_mps2",              "WPNAV_ACCEL_Z",    100.0, "m/s²",        0.0, POSITIVE,        20.0, "vertical acceleration limit (WPNAV_ACCEL_Z)";
+    LIMITS_TILT_MAX_DEG,              "limits.tilt_max_deg",              "ANGLE_MAX",        100.0, "deg",         0.0, POSITIVE,        80.0, "largest lean angle (ANGLE_MAX)";
+    LIMITS_YAW_RATE_MAX_DEGPS,        "limits.yaw_rate_max_degps",        "ATC_RATE_Y_MAX",     1.0, "deg/s",       0.0, POSITIVE,       720.0, "largest heading rate";
+    LIMITS_YAW_ACCEL_SHARE,           "limits.yaw_accel_share",           "FD_YAW_ACC_SHR",     1.0, "",            0.0, POSITIVE,         1.0, "share of the hover yaw authority heading changes plan with";
+    LIMITS_OMEGA_MIN_RADPS,           "limits.omega_min_radps",           "FD_WMIN",            1.0, "rad/s",       0.0, ZERO_OK,    100_000.0, "lowest rotor speed in flight (MOT_SPIN_MIN)";
+    LIMITS_OMEGA_SPIN_ARMED_RADPS,    "limits.omega_spin_armed_radps",    "FD_WSPIN",           1.0, "rad/s",       0.0, ZERO_OK,    100_000.0, "rotor speed armed on the ground (MOT_SPIN_ARM)";
+    LANDING_SPEED_MPS,                "landing.speed_mps",                "LAND_SPEED",       100.0, "m/s",         0.0, POSITIVE,        10.0, "final descent rate (LAND_SPEED)";
+    LANDING_ALT_LOW_M,                "landing.alt_low_m",                "LAND_ALT_LOW",     100.0, "m",           0.0, ZERO_OK,       1000.0, "below this height the final descent rate applies (LAND_ALT_LOW)";
+    VEHICLE_SYSID,                    "vehicle.sysid",                    "SYSID_THISMAV",      1.0, "",            1.0, ZERO_OK,        254.0, "MAVLink system id of this vehicle";
+    VEHICLE_TAKEOFF_ALT_M,            "vehicle.takeoff_alt_m",            "PILOT_TKOFF_ALT",  100.0, "m",           0.0, ZERO_OK,       1000.0, "default take-off height when a command gives none";
+    VEHICLE_RTL_ALT_M,                "vehicle.rtl_alt_m",                "RTL_ALT",          100.0, "m",           0.0, ZERO_OK,       1000.0, "RTL climbs to at least this height above home before returning";
+    VEHICLE_ARMING_CHECK,             "vehicle.arming_check",             "ARMING_CHECK",       1.0, "",            0.0, ZERO_OK,          1.0, "1: pre-arm checks on; 0: skip them";
+    VEHICLE_DISARM_DELAY_S,           "vehicle.disarm_delay_s",           "DISARM_DELAY",       1.0, "s",           0.0, ZERO_OK,        127.0, "disarm this long after landing (0: never)";
+    VEHICLE_GCS_TIMEOUT_S,            "vehicle.gcs_timeout_s",            "FD_VEL_TIMEOUT",     1.0, "s",           0.1, ZERO_OK,         60.0, "a guided velocity not refreshed for this long becomes a hold";
+    BATTERY_CAPACITY_MAH,             "battery.capacity_mah",             "BATT_CAPACITY",      1.0, "mAh",         0.0, POSITIVE, 1_000_000.0, "battery capacity";
+    BATTERY_VOLTAGE_FULL_V,           "battery.voltage_full_v",           "FD_BATT_VFULL",      1.0, "V",           0.0, POSITIVE,       100.0, "battery voltage when full";
+    BATTERY_VOLTAGE_EMPTY_V,          "battery.voltage_empty_v",          "FD_BATT_VEMPTY",     1.0, "V",           0.0, POSITIVE,       100.0, "battery voltage when empty";
+    BATTERY_EFFICIENCY,               "battery.efficiency",               "FD_BATT_EFF",        1.0, "",            0.0, POSITIVE,         1.0, "share of battery power that reaches the rotors as induced power";
+    ROCKET_MASS_KG,                   "rocket.mass_kg",                   "FD_RKT_MASS",        1.0, "kg",          0.0, POSITIVE,       100.0, "mass of one rocket (the paper cites 1.3–1.5 kg extinguishing balls)";
+    ROCKET_X_M,                       "rocket.x_m",                       "FD_RKT_X",           1.0, "m",          -5.0, ZERO_OK,          5.0, "rocket centre ahead of the loaded centre of gravity (paper x_rocket)";
+    ROCKET_Z_M,                       "rocket.z_m",                       "FD_RKT_Z",           1.0, "m",          -5.0, ZERO_OK,          5.0, "rocket centre above the loaded centre of gravity (paper z_rocket; negative = below)";
+    ROCKET_LENGTH_M,                  "rocket.length_m",                  "FD_RKT_LEN",         1.0, "m",           0.0, ZERO_OK,          5.0, "rocket length (a uniform rod along x_b for the inertia change)";
+    ROCKET_FRICTION_N,                "rocket.friction_n",                "FD_RKT_FMS",         1.0, "N",           0.0, ZERO_OK,     10_000.0, "F_ms: friction on the vehicle while the rocket is in the tube (eq 21)";
+    ROCKET_PITCH_MOMENT_NM,           "rocket.pitch_moment_nm",           "FD_RKT_MMS",         1.0, "N·m",     -1000.0, ZERO_OK,       1000.0, "M_ms: pitch moment while the rocket is in the tube (eq 21, erratum 5)";
+    ROCKET_PULSE_MS,                  "rocket.pulse_ms",                  "FD_RKT_TAU",         1.0, "ms",          0.0, ZERO_OK,       1000.0, "τ: how long the rocket is in the tube";
+    ROCKET_MUZZLE_SPEED_MPS,          "rocket.muzzle_speed_mps",          "FD_RKT_V0",          1.0, "m/s",         0.0, POSITIVE,      1000.0, "rocket speed relative to the vehicle at the muzzle";
+    ROCKET_DRAG_PER_MASS,             "rocket.drag_per_mass",             "FD_RKT_DRAG",        1.0, "1/m",         0.0, ZERO_OK,         10.0, "rocket quadratic drag k/m (0: none)";
+    LAUNCHER_ROUNDS,                  "launcher.rounds",                  "LNCH_ROUNDS",        1.0, "",            0.0, ZERO_OK,         16.0, "rockets in the magazine at start (the airframe mass includes them)";
+    LAUNCHER_MAX_SPEED_MPS,           "launcher.max_speed_mps",           "LNCH_MAX_SPD",       1.0, "m/s",         0.0, POSITIVE,        20.0, "firing refused above this speed";
+    LAUNCHER_MAX_TILT_DEG,            "launcher.max_tilt_deg",            "LNCH_MAX_TILT",      1.0, "deg",         0.0, POSITIVE,        45.0, "firing refused above this tilt";
+    LAUNCHER_RANGE_MIN_M,             "launcher.range_min_m",             "LNCH_RNG_MIN",       1.0, "m",           0.0, ZERO_OK,       1000.0, "firing refused nearer than this to the target window (0: no check)";
+    LAUNCHER_RANGE_MAX_M,             "launcher.range_max_m",             "LNCH_RNG_MAX",       1.0, "m",           0.0, ZERO_OK,       1000.0, "firing refused farther than this from the target window (0: no check)";
+    LAUNCHER_SERVO_CHANNEL,           "launcher.servo_channel",           "LNCH_SERVO_CH",      1.0, "",            0.0, ZERO_OK,         16.0, "DO_SET_SERVO on this output fires (0: off; 1-4 are the motors)";
+    LAUNCHER_SERVO_FIRE_PWM,          "launcher.servo_fire_pwm",          "LNCH_SERVO_PWM",     1.0, "us",        800.0, ZERO_OK,       2200.0, "DO_SET_SERVO at or above this PWM on LNCH_SERVO_CH fires";
+    MISSION_WP_RADIUS_M,              "mission.wp_radius_m",              "WPNAV_RADIUS",     100.0, "m",          0.05, ZERO_OK,         10.0, "a mission waypoint counts as reached this close (WPNAV_RADIUS)";
+    PILOT_CLIMB_RATE_MPS,             "pilot.climb_rate_mps",             "PILOT_SPEED_UP",   100.0, "m/s",         0.0, POSITIVE,         5.0, "full-stick climb rate in ALT_HOLD and LOITER (PILOT_SPEED_UP)";
+    PILOT_DESCENT_RATE_MPS,           "pilot.descent_rate_mps",           "PILOT_SPEED_DN",   100.0, "m/s",         0.0, ZERO_OK,          5.0, "full-stick descent rate (0: PILOT_SPEED_UP) (PILOT_SPEED_DN)";
+    PILOT_LOITER_SPEED_MPS,           "pilot.loiter_speed_mps",           "LOIT_SPEED",       100.0, "m/s",         0.0, POSITIVE,        20.0, "full-stick horizontal speed in LOITER (LOIT_SPEED)";
+    PILOT_LOITER_ACCEL_MPS2,          "pilot.loiter_accel_mps2",          "LOIT_ACC_MAX",     100.0, "m/s/s",       0.0, POSITIVE,        10.0, "LOITER's acceleration toward the stick's velocity (LOIT_ACC_MAX)";
+    PILOT_LOITER_BRAKE_ACCEL_MPS2,    "pilot.loiter_brake_accel_mps2",    "LOIT_BRK_ACCEL",   100.0, "m/s/s",       0.0, POSITIVE,        10.0, "LOITER's braking when the stick is released (LOIT_BRK_ACCEL)";
+    PILOT_YAW_RATE_DPS,               "pilot.yaw_rate_dps",               "PILOT_Y_RATE",       1.0, "deg/s",       0.0, POSITIVE,       360.0, "full-stick yaw rate (PILOT_Y_RATE; the airframe's own limit still applies)";
+    PILOT_YAW_EXPO,                   "pilot.yaw_expo",                   "PILOT_Y_EXPO",       1.0, "",           -0.5, ZERO_OK,          1.0, "yaw stick expo (PILOT_Y_EXPO)";
+    PILOT_RP_EXPO,                    "pilot.rp_expo",                    "FD_STK_RP_EXPO",     1.0, "",            0.0, ZERO_OK,         0.95, "roll/pitch stick expo (0: linear)";
+    PILOT_DEADZONE,                   "pilot.deadzone",                   "FD_STK_DZ",          1.0, "",            0.0, ZERO_OK,          0.3, "roll/pitch/yaw stick dead band, fraction of full stick";
+    PILOT_THROTTLE_DEADZONE,          "pilot.throttle_deadzone",          "THR_DZ",             1.0, "us",          0.0, ZERO_OK,        300.0, "throttle dead band around mid-stick, of the 1000 us range (THR_DZ)";
+    PILOT_OVERRIDE_TIMEOUT_S,         "pilot.override_timeout_s",         "RC_OVERRIDE_TIME",   1.0, "s",           0.0, POSITIVE,       120.0, "sticks (MANUAL_CONTROL, RC override) older than this are lost (RC_OVERRIDE_TIME)";
+    PILOT_GCS_SYSID,                  "pilot.gcs_sysid",                  "SYSID_MYGCS",        1.0, "",            1.0, ZERO_OK,        255.0, "the GCS whose sticks and heartbeats count (SYSID_MYGCS)";
+    FAILSAFE_GCS_ENABLE,              "failsafe.gcs_enable",              "FS_GCS_ENABLE",      1.0, "",            0.0, ZERO_OK,          7.0, "GCS heartbeat lost: 0 off, 1 RTL, 3 RTL, 4 LAND, 5 LAND, 6 RTL, 7 BRAKE-or-LAND (FS_GCS_ENABLE)";
+    FAILSAFE_GCS_TIMEOUT_S,           "failsafe.gcs_timeout_s",           "FS_GCS_TIMEOUT",     1.0, "s",           2.0, ZERO_OK,        120.0, "no GCS heartbeat for this long is a GCS failsafe (FS_GCS_TIMEOUT)";
+    FAILSAFE_OPTIONS,                 "failsafe.options",                 "FS_OPTIONS",         1.0, "",            0.0, ZERO_OK,        255.0, "bits: 2 continue AUTO on GCS loss, 8 continue landing, 16 continue pilot modes (FS_OPTIONS)";
+    FAILSAFE_BATT_LOW_VOLT,           "failsafe.batt_low_volt",           "BATT_LOW_VOLT",      1.0, "V",           0.0, ZERO_OK,        100.0, "battery low below this voltage (0: off) (BATT_LOW_VOLT)";
+    FAILSAFE_BATT_LOW_MAH,            "failsafe.batt_low_mah",            "BATT_LOW_MAH",       1.0, "mAh",         0.0, ZERO_OK,    1000000.0, "battery low below this remaining capacity (0: off) (BATT_LOW_MAH)";
+    FAILSAFE_BATT_LOW_TIMER_S,        "failsafe.batt_low_timer_s",        "BATT_LOW_TIMER",     1.0, "s",           0.0, ZERO_OK,        120.0, "the voltage must stay low this long (BATT_LOW_TIMER)";
+    FAILSAFE_BATT_LOW_ACTION,         "failsafe.batt_low_action",         "BATT_FS_LOW_ACT",    1.0, "",            0.0, ZERO_OK,          7.0, "battery low: 0 none, 1 LAND, 2 RTL, 3 RTL, 4 LAND, 6 RTL, 7 BRAKE-or-LAND (BATT_FS_LOW_ACT)";
+    FAILSAFE_BATT_CRT_VOLT,           "failsafe.batt_crt_volt",           "BATT_CRT_VOLT",      1.0, "V",           0.0, ZERO_OK,        100.0, "battery critical below this voltage (0: off) (BATT_CRT_VOLT)";
+    FAILSAFE_BATT_CRT_MAH,            "failsafe.batt_crt_mah",            "BATT_CRT_MAH",       1.0, "mAh",         0.0, ZERO_OK,    1000000.0, "battery critical below this remaining capacity (0: off) (BATT_CRT_MAH)";
+    FAILSAFE_BATT_CRT_ACTION,         "failsafe.batt_crt_action",         "BATT_FS_CRT_ACT",    1.0, "",            0.0, ZERO_OK,          7.0, "battery critical: as BATT_FS_LOW_ACT (BATT_FS_CRT_ACT)";
+    FAILSAFE_EKF_ACTION,              "failsafe.ekf_action",              "FS_EKF_ACTION",      1.0, "",            1.0, ZERO_OK,          3.0, "EKF failsafe: 1 LAND, 2 ALT_HOLD, 3 LAND even in modes without GPS";
+    FAILSAFE_EKF_THRESH,              "failsafe.ekf_thresh",              "FS_EKF_THRESH",      1.0, "",            0.0, POSITIVE,         1.0, "EKF failsafe: test ratio at which a variance counts as bad";
+    FAILSAFE_CRASH_CHECK,             "failsafe.crash_check",             "FS_CRASH_CHECK",     1.0, "",            0.0, ZERO_OK,          1.0, "disarm when crashed";
+    FENCE_ENABLE,                     "fence.enable",                     "FENCE_ENABLE",       1.0, "",            0.0, ZERO_OK,          1.0, "the geofence is on (FENCE_ENABLE)";
+    FENCE_KIND,                       "fence.kind",                       "FENCE_TYPE",         1.0, "",            0.0, ZERO_OK,         15.0, "bits: 1 max altitude, 2 circle around home (4 polygon, 8 min altitude: not simulated) (FENCE_TYPE)";
+    FENCE_ACTION,                     "fence.action",                     "FENCE_ACTION",       1.0, "",            0.0, ZERO_OK,          5.0, "breach: 0 report, 1 RTL-or-LAND, 2 LAND, 3 RTL, 4 BRAKE-or-LAND, 5 RTL (FENCE_ACTION)";
+    FENCE_RADIUS_M,                   "fence.radius_m",                   "FENCE_RADIUS",       1.0, "m",          30.0, ZERO_OK,      10000.0, "circle fence radius around home (FENCE_RADIUS)";
+    FENCE_ALT_MAX_M,                  "fence.alt_max_m",                  "FENCE_ALT_MAX",      1.0, "m",          10.0, ZERO_OK,       1000.0, "altitude fence above home (FENCE_ALT_MAX)";
+    FENCE_MARGIN_M,                   "fence.margin_m",                   "FENCE_MARGIN",       1.0, "m",           1.0, ZERO_OK,         10.0, "guided targets must stay this far inside the fence (FENCE_MARGIN)";
+}
 
 /// Index of the parameter named `name` on MAVLink.
 pub fn index_of_mav_name(name: &str) -> Option<usize> {
@@ -1527,22 +275,26 @@ pub fn index_of_mav_name(name: &str) -> Option<usize> {
 
 /// Parameters ArduPilot 4.6 renamed: (old key, new key, whether the value is inverted: 1 − x).
 /// Both names exist, so scripts written for either work; setting one sets the other.
-pub const LINKED: &[(&str, &str, bool)] = &[
-    ("sensors.gps_disable", "sensors.gps1_enable", true),
-    ("sensors.gps_lag_ms", "sensors.gps1_lag_ms", false),
-    ("sensors.gps_noise_m", "sensors.gps1_noise_m", false),
-    ("sensors.gps_numsats", "sensors.gps1_numsats", false),
+pub const LINKED: &[(Key, Key, bool)] = &[
+    (Key::SENSORS_GPS_DISABLE, Key::SENSORS_GPS1_ENABLE, true),
+    (Key::SENSORS_GPS_LAG_MS, Key::SENSORS_GPS1_LAG_MS, false),
+    (Key::SENSORS_GPS_NOISE_M, Key::SENSORS_GPS1_NOISE_M, false),
+    (Key::SENSORS_GPS_NUMSATS, Key::SENSORS_GPS1_NUMSATS, false),
     (
-        "sensors.gps_glitch_x_deg",
-        "sensors.gps1_glitch_x_deg",
+        Key::SENSORS_GPS_GLITCH_X_DEG,
+        Key::SENSORS_GPS1_GLITCH_X_DEG,
         false,
     ),
     (
-        "sensors.gps_glitch_y_deg",
-        "sensors.gps1_glitch_y_deg",
+        Key::SENSORS_GPS_GLITCH_Y_DEG,
+        Key::SENSORS_GPS1_GLITCH_Y_DEG,
         false,
     ),
-    ("sensors.gps_glitch_z_m", "sensors.gps1_glitch_z_m", false),
+    (
+        Key::SENSORS_GPS_GLITCH_Z_M,
+        Key::SENSORS_GPS1_GLITCH_Z_M,
+        false,
+    ),
 ];
 
 /// The other name of a renamed parameter, and the value it takes when this one is `value`.
@@ -1557,7 +309,7 @@ pub fn linked(index: usize, value: f64) -> Option<(usize, f64)> {
             return None;
         };
         let v = if inverted { 1.0 - value } else { value };
-        Some((index_of(other)?, v))
+        Some((other.index(), v))
     })
 }
 
@@ -1574,7 +326,7 @@ pub fn resolve(name: &str) -> Option<(usize, f64)> {
 
 /// Index of `key` in [`PARAMS`].
 pub fn index_of(key: &str) -> Option<usize> {
-    PARAMS.iter().position(|p| p.key == key)
+    Key::named(key).map(Key::index)
 }
 
 impl ParamDef {
@@ -1613,7 +365,9 @@ mod tests {
     #[test]
     fn keys_are_unique_and_sectioned() {
         for (i, p) in PARAMS.iter().enumerate() {
-            assert_eq!(index_of(p.key), Some(i), "duplicate key {}", p.key);
+            assert_eq!(index_of(p.key.name()), Some(i), "duplicate key {}", p.key);
+            assert_eq!(p.key.index(), i);
+            assert_eq!(Key::from_index(i), Some(p.key));
             assert_eq!(
                 index_of_mav_name(p.mav_name),
                 Some(i),
@@ -1626,12 +380,37 @@ mod tests {
                 p.mav_name
             );
             assert_eq!(
-                p.key.split('.').count(),
+                p.key.name().split('.').count(),
                 2,
                 "{} must be section.name",
                 p.key
             );
             assert!(p.min <= p.max);
         }
+    }
+
+    #[test]
+    fn each_constant_spells_its_key() {
+        assert_eq!(CONSTANT_NAMES.len(), PARAMS.len());
+        for (name, p) in CONSTANT_NAMES.iter().zip(PARAMS) {
+            assert_eq!(*name, p.key.name().to_uppercase().replace('.', "_"));
+        }
+        assert_eq!(Key::AIRFRAME_MASS_KG.name(), "airframe.mass_kg");
+        assert_eq!(Key::named("fence.margin_m"), Some(Key::FENCE_MARGIN_M));
+        assert_eq!(Key::named("fence.margin"), None);
+        assert_eq!(format!("[{:<12}]", Key::SIM_SPEEDUP), "[sim.speedup ]");
+    }
+
+    #[test]
+    fn renamed_parameters_find_each_other() {
+        let (old, new) = (Key::SENSORS_GPS_DISABLE, Key::SENSORS_GPS1_ENABLE);
+        assert_eq!(linked(old.index(), 1.0), Some((new.index(), 0.0)));
+        assert_eq!(linked(new.index(), 0.25), Some((old.index(), 0.75)));
+        let lag = Key::SENSORS_GPS_LAG_MS.index();
+        assert_eq!(
+            linked(lag, 120.0),
+            Some((Key::SENSORS_GPS1_LAG_MS.index(), 120.0))
+        );
+        assert_eq!(linked(Key::AIRFRAME_MASS_KG.index(), 1.0), None);
     }
 }

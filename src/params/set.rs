@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::ParamError;
-use super::registry::{LINKED, PARAMS, ParamDef, index_of, linked};
+use super::registry::{Key, LINKED, PARAMS, ParamDef, index_of, linked};
 
 /// One value per registry entry, with the file it came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,9 +39,7 @@ impl ParamSet {
         // A renamed parameter's two names agree: the later file wins; one file may not set
         // them to different values.
         for &(old, new, inverted) in LINKED {
-            let (Some(io), Some(inew)) = (index_of(old), index_of(new)) else {
-                continue;
-            };
+            let (io, inew) = (old.index(), new.index());
             let (Some((vo, fo)), Some((vn, fnew))) = (values[io], values[inew]) else {
                 continue;
             };
@@ -78,17 +76,13 @@ impl ParamSet {
     }
 
     /// The value of `key`.
-    ///
-    /// # Panics
-    /// If `key` is not in the registry: a programming error, covered by tests.
-    pub fn get(&self, key: &str) -> f64 {
-        self.values[index_of(key).unwrap_or_else(|| panic!("no parameter `{key}`"))]
+    pub fn get(&self, key: Key) -> f64 {
+        self.values[key.index()]
     }
 
     /// The file that set `key`.
-    pub fn origin(&self, key: &str) -> &Path {
-        let i = index_of(key).unwrap_or_else(|| panic!("no parameter `{key}`"));
-        &self.files[self.origin[i]]
+    pub fn origin(&self, key: Key) -> &Path {
+        &self.files[self.origin[key.index()]]
     }
 
     /// Changes parameter `index` (registry order) to `value` if it is in range; the change is
@@ -126,7 +120,11 @@ impl ParamSet {
             if self.values[i].to_bits() == base.values[i].to_bits() {
                 continue;
             }
-            let (section, name) = def.key.split_once('.').unwrap_or(("", def.key));
+            let (section, name) = def
+                .key
+                .name()
+                .split_once('.')
+                .unwrap_or(("", def.key.name()));
             let line = format!("{name} = {:?}", self.values[i]);
             match sections.iter_mut().find(|(s, _)| *s == section) {
                 Some((_, lines)) => lines.push(line),
@@ -152,7 +150,7 @@ impl ParamSet {
     }
 
     /// An error about `key`'s current value, naming the file that set it.
-    pub fn invalid(&self, key: &str, reason: impl Into<String>) -> ParamError {
+    pub fn invalid(&self, key: Key, reason: impl Into<String>) -> ParamError {
         ParamError::Invalid {
             file: self.origin(key).to_path_buf(),
             key: key.to_string(),
@@ -282,7 +280,7 @@ pub fn markdown_table(set: &ParamSet, base_text: &str) -> String {
             def.unit,
             def.range(),
             def.doc.replace('|', "\\|"),
-            sources.get(def.key).copied().unwrap_or("assumed"),
+            sources.get(def.key.name()).copied().unwrap_or("assumed"),
         ));
     }
     out

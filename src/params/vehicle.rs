@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::error::ParamError;
+use super::registry::Key;
 use super::set::ParamSet;
 use crate::control::{ControllerConfig, Gains, Limits};
 use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket, WindConfig, WindProfile};
@@ -211,306 +212,32 @@ pub struct VehicleConfig {
 }
 
 impl VehicleConfig {
+    /// The configuration `p` describes, or the first value that does not make sense with the
+    /// others. The checks run in a fixed order, so a file always gets the same error.
     pub fn from_params(p: &ParamSet) -> Result<Self, ParamError> {
-        let airframe = Airframe {
-            mass: p.get("airframe.mass_kg"),
-            inertia: Matrix3::from_diagonal(&Vector3::new(
-                p.get("airframe.ixx_kgm2"),
-                p.get("airframe.iyy_kgm2"),
-                p.get("airframe.izz_kgm2"),
-            )),
-            thrust_coefficient: p.get("airframe.ct_ns2"),
-            torque_coefficient: p.get("airframe.cq_nms2"),
-            rotor_inertia: p.get("airframe.rotor_inertia_kgm2"),
-            omega_max: p.get("airframe.omega_max_radps"),
-            motor_time_constant: p.get("airframe.motor_time_constant_s"),
-            drag_coefficient: p.get("airframe.drag_coefficient_ns2pm2"),
-            motors: Airframe::x_frame_motors(0.5e-3 * p.get("airframe.motor_to_motor_mm")),
-        };
+        let airframe = airframe(p);
         let environment = Environment {
-            gravity: p.get("environment.gravity_mps2"),
+            gravity: p.get(Key::ENVIRONMENT_GRAVITY_MPS2),
             wind_ned: Vector3::zeros(),
         };
-        let wind = WindConfig {
-            speed: p.get("wind.speed_mps"),
-            from_direction: p.get("wind.from_deg").to_radians(),
-            vertical_angle: p.get("wind.vertical_deg").to_radians(),
-            turbulence: p.get("wind.turbulence_mps"),
-            time_constant: p.get("wind.time_constant_s"),
-            profile: WindProfile::from_ardupilot(whole(p, "wind.profile")? as f64)
-                .ok_or_else(|| p.invalid("wind.profile", "must be 0, 1 or 2"))?,
-            profile_alt: p.get("wind.profile_alt_m"),
-            profile_coef: p.get("wind.profile_coef"),
-            seed: whole(p, "sensors.seed")? as u64,
-        };
+        let wind = wind_config(p)?;
         let sensors = sensor_config(p)?;
-        let estimator = EstimatorConfig {
-            use_truth: match whole(p, "sensors.ekf_type")? {
-                3 => false,
-                10 => true,
-                _ => {
-                    return Err(p.invalid(
-                        "sensors.ekf_type",
-                        "must be 3 (the estimate) or 10 (the true state)",
-                    ));
-                }
-            },
-            gravity: environment.gravity,
-        };
-        let engine_fail = whole(p, "faults.engine_fail")? as u8;
-        let volts = p.get("faults.batt_voltage_v");
-        let faults = SimFaults {
-            engine_fail,
-            engine_mul: p.get("faults.engine_mul"),
-            battery_voltage: (volts > 0.0).then_some(volts),
-            rc_fail: whole(p, "faults.rc_fail")? as u8,
-            shove: Vector3::new(
-                p.get("faults.shove_x_mps2"),
-                p.get("faults.shove_y_mps2"),
-                p.get("faults.shove_z_mps2"),
-            ),
-            shove_time: whole(p, "faults.shove_time_ms")? as f64 * 1e-3,
-        };
-
-        let rate = p.get("sim.physics_rate_hz");
-        if rate.fract() != 0.0 || 1_000_000 % (rate as u64) != 0 {
-            return Err(p.invalid(
-                "sim.physics_rate_hz",
-                "must be a whole number of hertz that divides 1 000 000 (1000, 2000, 4000, …)",
-            ));
-        }
-        let sim = SimConfig {
-            step_us: 1_000_000 / rate as u64,
-            speedup: p.get("sim.speedup"),
-        };
-        let dt = sim.step_us as f64 * 1e-6;
-        if airframe.motor_time_constant < 2.0 * dt {
-            return Err(p.invalid(
-                "airframe.motor_time_constant_s",
-                format!("must be at least two physics steps ({} s)", 2.0 * dt),
-            ));
-        }
-
-        let weight = airframe.mass * environment.gravity;
-        let thrust_at = |w: f64| 4.0 * airframe.thrust_coefficient * w * w;
-        let omega_hover = airframe.hover_omega(environment.gravity);
-        if thrust_at(airframe.omega_max) < 1.2 * weight {
-            return Err(p.invalid(
-                "airframe.omega_max_radps",
-                format!(
-                    "rotors must lift at least 1.2× the weight; hover needs {omega_hover:.1} rad/s, \
-                     so at least {:.1} rad/s",
-                    omega_hover * 1.2f64.sqrt()
-                ),
-            ));
-        }
-        let omega_min = p.get("limits.omega_min_radps");
-        if thrust_at(omega_min) > 0.5 * weight {
-            return Err(p.invalid(
-                "limits.omega_min_radps",
-                format!(
-                    "must leave room to descend: at most {:.1} rad/s",
-                    omega_hover * 0.5f64.sqrt()
-                ),
-            ));
-        }
-        let omega_spin = p.get("limits.omega_spin_armed_radps");
-        if omega_spin > omega_min {
-            return Err(p.invalid(
-                "limits.omega_spin_armed_radps",
-                format!("must not exceed limits.omega_min_radps ({omega_min})"),
-            ));
-        }
-
-        let gains = Gains {
-            position_xy_p: p.get("control.pos_xy_p"),
-            position_z_p: p.get("control.pos_z_p"),
-            velocity_xy_p: p.get("control.vel_xy_p"),
-            velocity_xy_i: p.get("control.vel_xy_i"),
-            velocity_z_p: p.get("control.vel_z_p"),
-            velocity_z_i: p.get("control.vel_z_i"),
-            attitude_roll_pitch_p: p.get("control.att_rp_p"),
-            attitude_yaw_p: p.get("control.att_yaw_p"),
-            rate_roll_pitch_p: p.get("control.rate_rp_p"),
-            rate_roll_pitch_i: p.get("control.rate_rp_i"),
-            rate_yaw_p: p.get("control.rate_yaw_p"),
-            rate_yaw_i: p.get("control.rate_yaw_i"),
-        };
-        let limits = Limits {
-            speed_xy: p.get("limits.speed_xy_mps"),
-            speed_up: p.get("limits.speed_up_mps"),
-            speed_down: p.get("limits.speed_down_mps"),
-            accel_xy: p.get("limits.accel_xy_mps2"),
-            accel_z: p.get("limits.accel_z_mps2"),
-            tilt_max: p.get("limits.tilt_max_deg").to_radians(),
-            yaw_rate_max: p.get("limits.yaw_rate_max_degps").to_radians(),
-            yaw_accel_share: p.get("limits.yaw_accel_share"),
-            omega_min,
-            omega_spin_armed: omega_spin,
-        };
-        let outer_rate = p.get("control.outer_rate_hz");
-        if outer_rate > rate {
-            return Err(p.invalid(
-                "control.outer_rate_hz",
-                format!("must not exceed sim.physics_rate_hz ({rate})"),
-            ));
-        }
-        let control = ControllerConfig {
-            gains,
-            limits,
-            airframe,
-            gravity: environment.gravity,
-            outer_period: 1.0 / outer_rate,
-        };
+        let estimator = estimator_config(p, environment.gravity)?;
+        let faults = sim_faults(p)?;
+        let sim = sim_config(p)?;
+        check_motors(p, &airframe, environment.gravity, &sim)?;
+        let control = controller_config(p, airframe, environment.gravity)?;
         let landing = LandingConfig {
-            speed: p.get("landing.speed_mps"),
-            alt_low: p.get("landing.alt_low_m"),
+            speed: p.get(Key::LANDING_SPEED_MPS),
+            alt_low: p.get(Key::LANDING_ALT_LOW_M),
         };
-        let autopilot = AutopilotConfig {
-            sysid: p.get("vehicle.sysid") as u8,
-            takeoff_alt: p.get("vehicle.takeoff_alt_m"),
-            rtl_alt: p.get("vehicle.rtl_alt_m"),
-            arming_check: p.get("vehicle.arming_check") >= 0.5,
-            disarm_delay: p.get("vehicle.disarm_delay_s"),
-            velocity_timeout: p.get("vehicle.gcs_timeout_s"),
-            wp_radius: p.get("mission.wp_radius_m"),
-        };
-        let pilot = PilotConfig {
-            climb_rate: p.get("pilot.climb_rate_mps"),
-            descent_rate: match p.get("pilot.descent_rate_mps") {
-                0.0 => p.get("pilot.climb_rate_mps"),
-                d => d,
-            },
-            loiter_speed: p.get("pilot.loiter_speed_mps"),
-            loiter_accel: p.get("pilot.loiter_accel_mps2"),
-            loiter_brake_accel: p.get("pilot.loiter_brake_accel_mps2"),
-            yaw_rate: p.get("pilot.yaw_rate_dps").to_radians(),
-            yaw_expo: p.get("pilot.yaw_expo"),
-            rp_expo: p.get("pilot.rp_expo"),
-            deadzone: p.get("pilot.deadzone"),
-            throttle_deadzone: p.get("pilot.throttle_deadzone") / 1000.0,
-            override_timeout: p.get("pilot.override_timeout_s"),
-            gcs_sysid: whole(p, "pilot.gcs_sysid")? as u8,
-            angle_max: p.get("limits.tilt_max_deg").to_radians(),
-        };
-        let options = whole(p, "failsafe.options")? as u32;
-        let failsafe = FailsafeConfig {
-            gcs: match whole(p, "failsafe.gcs_enable")? {
-                0 => FailsafeAction::None,
-                1 | 3 | 6 => FailsafeAction::Rtl,
-                4 | 5 => FailsafeAction::Land,
-                7 => FailsafeAction::Brake,
-                _ => {
-                    return Err(p.invalid(
-                        "failsafe.gcs_enable",
-                        "2 was removed from ArduCopter; use 1 (RTL)",
-                    ));
-                }
-            },
-            gcs_timeout: p.get("failsafe.gcs_timeout_s"),
-            gcs_continue_auto: options & 2 != 0,
-            continue_landing: options & 8 != 0,
-            gcs_continue_pilot: options & 16 != 0,
-            batt_low_volt: p.get("failsafe.batt_low_volt"),
-            batt_low_mah: p.get("failsafe.batt_low_mah"),
-            batt_low_timer: p.get("failsafe.batt_low_timer_s"),
-            batt_low_action: battery_action(p, "failsafe.batt_low_action")?,
-            batt_crt_volt: p.get("failsafe.batt_crt_volt"),
-            batt_crt_mah: p.get("failsafe.batt_crt_mah"),
-            batt_crt_action: battery_action(p, "failsafe.batt_crt_action")?,
-            ekf_action: match whole(p, "failsafe.ekf_action")? {
-                1 => EkfFailsafeAction::Land,
-                2 => EkfFailsafeAction::AltHold,
-                _ => EkfFailsafeAction::LandAlways,
-            },
-            ekf_thresh: p.get("failsafe.ekf_thresh"),
-            crash_check: whole(p, "failsafe.crash_check")? == 1,
-        };
-        let kind = whole(p, "fence.kind")? as u32;
-        let fence = FenceConfig {
-            enabled: whole(p, "fence.enable")? == 1,
-            altitude: kind & 1 != 0,
-            circle: kind & 2 != 0,
-            action: match whole(p, "fence.action")? {
-                0 => FailsafeAction::None,
-                1 | 3 | 5 => FailsafeAction::Rtl,
-                2 => FailsafeAction::Land,
-                _ => FailsafeAction::Brake,
-            },
-            radius: p.get("fence.radius_m"),
-            alt_max: p.get("fence.alt_max_m"),
-            margin: p.get("fence.margin_m"),
-        };
-        if p.get("vehicle.sysid").fract() != 0.0 {
-            return Err(p.invalid("vehicle.sysid", "must be a whole number"));
-        }
-        let battery = BatteryConfig {
-            capacity_mah: p.get("battery.capacity_mah"),
-            voltage_full: p.get("battery.voltage_full_v"),
-            voltage_empty: p.get("battery.voltage_empty_v"),
-            efficiency: p.get("battery.efficiency"),
-        };
-        if battery.voltage_empty >= battery.voltage_full {
-            return Err(p.invalid(
-                "battery.voltage_empty_v",
-                "must be below battery.voltage_full_v",
-            ));
-        }
-        let rocket = RocketConfig {
-            rocket: Rocket {
-                mass: p.get("rocket.mass_kg"),
-                position_frd: frd_from_paper_body(Vector3::new(
-                    p.get("rocket.x_m"),
-                    0.0,
-                    p.get("rocket.z_m"),
-                )),
-                length: p.get("rocket.length_m"),
-            },
-            pulse: LaunchPulse {
-                friction_force: p.get("rocket.friction_n"),
-                pitch_moment: p.get("rocket.pitch_moment_nm"),
-                duration_us: (p.get("rocket.pulse_ms") * 1000.0).round() as u64,
-            },
-            muzzle_speed: p.get("rocket.muzzle_speed_mps"),
-            drag_per_mass: p.get("rocket.drag_per_mass"),
-        };
-        let rounds = p.get("launcher.rounds");
-        if rounds.fract() != 0.0 {
-            return Err(p.invalid("launcher.rounds", "must be a whole number"));
-        }
-        if rounds * rocket.rocket.mass >= 0.8 * airframe.mass {
-            return Err(p.invalid(
-                "launcher.rounds",
-                format!(
-                    "{rounds} rockets of {} kg would be most of the {} kg vehicle",
-                    rocket.rocket.mass, airframe.mass
-                ),
-            ));
-        }
-        let channel = p.get("launcher.servo_channel");
-        if channel.fract() != 0.0 || (1.0..=4.0).contains(&channel) {
-            return Err(p.invalid(
-                "launcher.servo_channel",
-                "must be a whole number, 0 (off) or 5-16 (1-4 are the motors)",
-            ));
-        }
-        if p.get("launcher.range_max_m") > 0.0
-            && p.get("launcher.range_min_m") > p.get("launcher.range_max_m")
-        {
-            return Err(p.invalid(
-                "launcher.range_min_m",
-                "must not exceed launcher.range_max_m",
-            ));
-        }
-        let launcher = LauncherConfig {
-            rounds: rounds as u32,
-            max_speed: p.get("launcher.max_speed_mps"),
-            max_tilt: p.get("launcher.max_tilt_deg").to_radians(),
-            range_min: p.get("launcher.range_min_m"),
-            range_max: p.get("launcher.range_max_m"),
-            servo_channel: p.get("launcher.servo_channel") as u16,
-            servo_fire_pwm: p.get("launcher.servo_fire_pwm") as u16,
-        };
+        let pilot = pilot_config(p)?;
+        let failsafe = failsafe_config(p)?;
+        let fence = fence_config(p)?;
+        let autopilot = autopilot_config(p)?;
+        let battery = battery_config(p)?;
+        let rocket = rocket_config(p);
+        let launcher = launcher_config(p, &rocket, &airframe)?;
         Ok(Self {
             pilot,
             failsafe,
@@ -537,54 +264,405 @@ impl VehicleConfig {
     }
 }
 
-/// A parameter that must be a whole number (an enumeration or a bit mask).
-/// The sensors' `SIM_*` values. Where ArduPilot 4.6 renamed a parameter (SIM_GPS_* to
-/// SIM_GPS1_*) both names exist and `ParamSet` keeps them equal; the new one is read here.
-fn sensor_config(p: &ParamSet) -> Result<SensorConfig, ParamError> {
-    let flag = |key: &str| -> Result<bool, ParamError> { Ok(whole(p, key)? == 1) };
-    Ok(SensorConfig {
-        gps: GpsConfig {
-            enabled: flag("sensors.gps1_enable")?,
-            rate_hz: p.get("sensors.gps1_hz"),
-            lag_s: p.get("sensors.gps1_lag_ms") * 1e-3,
-            noise_m: p.get("sensors.gps1_noise_m"),
-            satellites: whole(p, "sensors.gps1_numsats")? as u8,
-            glitch_lat_deg: p.get("sensors.gps1_glitch_x_deg"),
-            glitch_lon_deg: p.get("sensors.gps1_glitch_y_deg"),
-            glitch_alt_m: p.get("sensors.gps1_glitch_z_m"),
-            cos_lat: 1.0,
-        },
-        baro: BaroConfig {
-            enabled: !flag("sensors.baro_disable")?,
-            noise_m: p.get("sensors.baro_noise_m"),
-            drift_mps: p.get("sensors.baro_drift_mps"),
-            glitch_m: p.get("sensors.baro_glitch_m"),
-        },
-        imu: ImuConfig {
-            gyro_noise: p.get("sensors.gyr1_noise_dps").to_radians(),
-            accel_noise: p.get("sensors.acc1_noise_mps2"),
-            gyro_bias: Vector3::new(
-                p.get("sensors.gyr1_bias_x_radps"),
-                p.get("sensors.gyr1_bias_y_radps"),
-                p.get("sensors.gyr1_bias_z_radps"),
-            ),
-            accel_bias: Vector3::new(
-                p.get("sensors.acc1_bias_x_mps2"),
-                p.get("sensors.acc1_bias_y_mps2"),
-                p.get("sensors.acc1_bias_z_mps2"),
-            ),
-            accel_failed: flag("sensors.accel1_fail")?,
-            thr_min: p.get("sensors.ins_thr_min"),
-        },
-        mag: MagConfig {
-            noise_mgauss: p.get("sensors.mag_noise_mgauss"),
-            failed: flag("sensors.mag1_fail")?,
-        },
-        seed: whole(p, "sensors.seed")? as u64,
+/// Table 1's vehicle (and the rotor values the paper does not give).
+fn airframe(p: &ParamSet) -> Airframe {
+    Airframe {
+        mass: p.get(Key::AIRFRAME_MASS_KG),
+        inertia: Matrix3::from_diagonal(&Vector3::new(
+            p.get(Key::AIRFRAME_IXX_KGM2),
+            p.get(Key::AIRFRAME_IYY_KGM2),
+            p.get(Key::AIRFRAME_IZZ_KGM2),
+        )),
+        thrust_coefficient: p.get(Key::AIRFRAME_CT_NS2),
+        torque_coefficient: p.get(Key::AIRFRAME_CQ_NMS2),
+        rotor_inertia: p.get(Key::AIRFRAME_ROTOR_INERTIA_KGM2),
+        omega_max: p.get(Key::AIRFRAME_OMEGA_MAX_RADPS),
+        motor_time_constant: p.get(Key::AIRFRAME_MOTOR_TIME_CONSTANT_S),
+        drag_coefficient: p.get(Key::AIRFRAME_DRAG_COEFFICIENT_NS2PM2),
+        motors: Airframe::x_frame_motors(0.5e-3 * p.get(Key::AIRFRAME_MOTOR_TO_MOTOR_MM)),
+    }
+}
+
+/// SIM_WIND_*: the mean wind, its height profile and the turbulence.
+fn wind_config(p: &ParamSet) -> Result<WindConfig, ParamError> {
+    Ok(WindConfig {
+        speed: p.get(Key::WIND_SPEED_MPS),
+        from_direction: p.get(Key::WIND_FROM_DEG).to_radians(),
+        vertical_angle: p.get(Key::WIND_VERTICAL_DEG).to_radians(),
+        turbulence: p.get(Key::WIND_TURBULENCE_MPS),
+        time_constant: p.get(Key::WIND_TIME_CONSTANT_S),
+        profile: WindProfile::from_ardupilot(whole(p, Key::WIND_PROFILE)? as f64)
+            .ok_or_else(|| p.invalid(Key::WIND_PROFILE, "must be 0, 1 or 2"))?,
+        profile_alt: p.get(Key::WIND_PROFILE_ALT_M),
+        profile_coef: p.get(Key::WIND_PROFILE_COEF),
+        seed: whole(p, Key::SENSORS_SEED)? as u64,
     })
 }
 
-fn whole(p: &ParamSet, key: &str) -> Result<i64, ParamError> {
+/// AHRS_EKF_TYPE: the estimate, or the true state.
+fn estimator_config(p: &ParamSet, gravity: f64) -> Result<EstimatorConfig, ParamError> {
+    let use_truth = match whole(p, Key::SENSORS_EKF_TYPE)? {
+        3 => false,
+        10 => true,
+        _ => {
+            return Err(p.invalid(
+                Key::SENSORS_EKF_TYPE,
+                "must be 3 (the estimate) or 10 (the true state)",
+            ));
+        }
+    };
+    Ok(EstimatorConfig { use_truth, gravity })
+}
+
+fn sim_faults(p: &ParamSet) -> Result<SimFaults, ParamError> {
+    let engine_fail = whole(p, Key::FAULTS_ENGINE_FAIL)? as u8;
+    let volts = p.get(Key::FAULTS_BATT_VOLTAGE_V);
+    Ok(SimFaults {
+        engine_fail,
+        engine_mul: p.get(Key::FAULTS_ENGINE_MUL),
+        battery_voltage: (volts > 0.0).then_some(volts),
+        rc_fail: whole(p, Key::FAULTS_RC_FAIL)? as u8,
+        shove: Vector3::new(
+            p.get(Key::FAULTS_SHOVE_X_MPS2),
+            p.get(Key::FAULTS_SHOVE_Y_MPS2),
+            p.get(Key::FAULTS_SHOVE_Z_MPS2),
+        ),
+        shove_time: whole(p, Key::FAULTS_SHOVE_TIME_MS)? as f64 * 1e-3,
+    })
+}
+
+fn sim_config(p: &ParamSet) -> Result<SimConfig, ParamError> {
+    let rate = p.get(Key::SIM_PHYSICS_RATE_HZ);
+    if rate.fract() != 0.0 || 1_000_000 % (rate as u64) != 0 {
+        return Err(p.invalid(
+            Key::SIM_PHYSICS_RATE_HZ,
+            "must be a whole number of hertz that divides 1 000 000 (1000, 2000, 4000, …)",
+        ));
+    }
+    Ok(SimConfig {
+        step_us: 1_000_000 / rate as u64,
+        speedup: p.get(Key::SIM_SPEEDUP),
+    })
+}
+
+/// The motors can follow the physics step, lift the vehicle with a margin, and idle low
+/// enough to descend.
+fn check_motors(
+    p: &ParamSet,
+    airframe: &Airframe,
+    gravity: f64,
+    sim: &SimConfig,
+) -> Result<(), ParamError> {
+    let dt = sim.step_us as f64 * 1e-6;
+    if airframe.motor_time_constant < 2.0 * dt {
+        return Err(p.invalid(
+            Key::AIRFRAME_MOTOR_TIME_CONSTANT_S,
+            format!("must be at least two physics steps ({} s)", 2.0 * dt),
+        ));
+    }
+    let weight = airframe.mass * gravity;
+    let thrust_at = |w: f64| 4.0 * airframe.thrust_coefficient * w * w;
+    let omega_hover = airframe.hover_omega(gravity);
+    if thrust_at(airframe.omega_max) < 1.2 * weight {
+        return Err(p.invalid(
+            Key::AIRFRAME_OMEGA_MAX_RADPS,
+            format!(
+                "rotors must lift at least 1.2× the weight; hover needs {omega_hover:.1} rad/s, \
+                 so at least {:.1} rad/s",
+                omega_hover * 1.2f64.sqrt()
+            ),
+        ));
+    }
+    let omega_min = p.get(Key::LIMITS_OMEGA_MIN_RADPS);
+    if thrust_at(omega_min) > 0.5 * weight {
+        return Err(p.invalid(
+            Key::LIMITS_OMEGA_MIN_RADPS,
+            format!(
+                "must leave room to descend: at most {:.1} rad/s",
+                omega_hover * 0.5f64.sqrt()
+            ),
+        ));
+    }
+    let omega_spin = p.get(Key::LIMITS_OMEGA_SPIN_ARMED_RADPS);
+    if omega_spin > omega_min {
+        return Err(p.invalid(
+            Key::LIMITS_OMEGA_SPIN_ARMED_RADPS,
+            format!("must not exceed limits.omega_min_radps ({omega_min})"),
+        ));
+    }
+    Ok(())
+}
+
+/// The cascade's gains and limits, and how often its outer loops run.
+fn controller_config(
+    p: &ParamSet,
+    airframe: Airframe,
+    gravity: f64,
+) -> Result<ControllerConfig, ParamError> {
+    let gains = Gains {
+        position_xy_p: p.get(Key::CONTROL_POS_XY_P),
+        position_z_p: p.get(Key::CONTROL_POS_Z_P),
+        velocity_xy_p: p.get(Key::CONTROL_VEL_XY_P),
+        velocity_xy_i: p.get(Key::CONTROL_VEL_XY_I),
+        velocity_z_p: p.get(Key::CONTROL_VEL_Z_P),
+        velocity_z_i: p.get(Key::CONTROL_VEL_Z_I),
+        attitude_roll_pitch_p: p.get(Key::CONTROL_ATT_RP_P),
+        attitude_yaw_p: p.get(Key::CONTROL_ATT_YAW_P),
+        rate_roll_pitch_p: p.get(Key::CONTROL_RATE_RP_P),
+        rate_roll_pitch_i: p.get(Key::CONTROL_RATE_RP_I),
+        rate_yaw_p: p.get(Key::CONTROL_RATE_YAW_P),
+        rate_yaw_i: p.get(Key::CONTROL_RATE_YAW_I),
+    };
+    let limits = Limits {
+        speed_xy: p.get(Key::LIMITS_SPEED_XY_MPS),
+        speed_up: p.get(Key::LIMITS_SPEED_UP_MPS),
+        speed_down: p.get(Key::LIMITS_SPEED_DOWN_MPS),
+        accel_xy: p.get(Key::LIMITS_ACCEL_XY_MPS2),
+        accel_z: p.get(Key::LIMITS_ACCEL_Z_MPS2),
+        tilt_max: p.get(Key::LIMITS_TILT_MAX_DEG).to_radians(),
+        yaw_rate_max: p.get(Key::LIMITS_YAW_RATE_MAX_DEGPS).to_radians(),
+        yaw_accel_share: p.get(Key::LIMITS_YAW_ACCEL_SHARE),
+        omega_min: p.get(Key::LIMITS_OMEGA_MIN_RADPS),
+        omega_spin_armed: p.get(Key::LIMITS_OMEGA_SPIN_ARMED_RADPS),
+    };
+    let rate = p.get(Key::SIM_PHYSICS_RATE_HZ);
+    let outer_rate = p.get(Key::CONTROL_OUTER_RATE_HZ);
+    if outer_rate > rate {
+        return Err(p.invalid(
+            Key::CONTROL_OUTER_RATE_HZ,
+            format!("must not exceed sim.physics_rate_hz ({rate})"),
+        ));
+    }
+    Ok(ControllerConfig {
+        gains,
+        limits,
+        airframe,
+        gravity,
+        outer_period: 1.0 / outer_rate,
+    })
+}
+
+fn autopilot_config(p: &ParamSet) -> Result<AutopilotConfig, ParamError> {
+    if p.get(Key::VEHICLE_SYSID).fract() != 0.0 {
+        return Err(p.invalid(Key::VEHICLE_SYSID, "must be a whole number"));
+    }
+    Ok(AutopilotConfig {
+        sysid: p.get(Key::VEHICLE_SYSID) as u8,
+        takeoff_alt: p.get(Key::VEHICLE_TAKEOFF_ALT_M),
+        rtl_alt: p.get(Key::VEHICLE_RTL_ALT_M),
+        arming_check: p.get(Key::VEHICLE_ARMING_CHECK) >= 0.5,
+        disarm_delay: p.get(Key::VEHICLE_DISARM_DELAY_S),
+        velocity_timeout: p.get(Key::VEHICLE_GCS_TIMEOUT_S),
+        wp_radius: p.get(Key::MISSION_WP_RADIUS_M),
+    })
+}
+
+fn pilot_config(p: &ParamSet) -> Result<PilotConfig, ParamError> {
+    Ok(PilotConfig {
+        climb_rate: p.get(Key::PILOT_CLIMB_RATE_MPS),
+        descent_rate: match p.get(Key::PILOT_DESCENT_RATE_MPS) {
+            0.0 => p.get(Key::PILOT_CLIMB_RATE_MPS),
+            d => d,
+        },
+        loiter_speed: p.get(Key::PILOT_LOITER_SPEED_MPS),
+        loiter_accel: p.get(Key::PILOT_LOITER_ACCEL_MPS2),
+        loiter_brake_accel: p.get(Key::PILOT_LOITER_BRAKE_ACCEL_MPS2),
+        yaw_rate: p.get(Key::PILOT_YAW_RATE_DPS).to_radians(),
+        yaw_expo: p.get(Key::PILOT_YAW_EXPO),
+        rp_expo: p.get(Key::PILOT_RP_EXPO),
+        deadzone: p.get(Key::PILOT_DEADZONE),
+        throttle_deadzone: p.get(Key::PILOT_THROTTLE_DEADZONE) / 1000.0,
+        override_timeout: p.get(Key::PILOT_OVERRIDE_TIMEOUT_S),
+        gcs_sysid: whole(p, Key::PILOT_GCS_SYSID)? as u8,
+        angle_max: p.get(Key::LIMITS_TILT_MAX_DEG).to_radians(),
+    })
+}
+
+fn failsafe_config(p: &ParamSet) -> Result<FailsafeConfig, ParamError> {
+    let options = whole(p, Key::FAILSAFE_OPTIONS)? as u32;
+    Ok(FailsafeConfig {
+        gcs: match whole(p, Key::FAILSAFE_GCS_ENABLE)? {
+            0 => FailsafeAction::None,
+            1 | 3 | 6 => FailsafeAction::Rtl,
+            4 | 5 => FailsafeAction::Land,
+            7 => FailsafeAction::Brake,
+            _ => {
+                return Err(p.invalid(
+                    Key::FAILSAFE_GCS_ENABLE,
+                    "2 was removed from ArduCopter; use 1 (RTL)",
+                ));
+            }
+        },
+        gcs_timeout: p.get(Key::FAILSAFE_GCS_TIMEOUT_S),
+        gcs_continue_auto: options & 2 != 0,
+        continue_landing: options & 8 != 0,
+        gcs_continue_pilot: options & 16 != 0,
+        batt_low_volt: p.get(Key::FAILSAFE_BATT_LOW_VOLT),
+        batt_low_mah: p.get(Key::FAILSAFE_BATT_LOW_MAH),
+        batt_low_timer: p.get(Key::FAILSAFE_BATT_LOW_TIMER_S),
+        batt_low_action: battery_action(p, Key::FAILSAFE_BATT_LOW_ACTION)?,
+        batt_crt_volt: p.get(Key::FAILSAFE_BATT_CRT_VOLT),
+        batt_crt_mah: p.get(Key::FAILSAFE_BATT_CRT_MAH),
+        batt_crt_action: battery_action(p, Key::FAILSAFE_BATT_CRT_ACTION)?,
+        ekf_action: match whole(p, Key::FAILSAFE_EKF_ACTION)? {
+            1 => EkfFailsafeAction::Land,
+            2 => EkfFailsafeAction::AltHold,
+            _ => EkfFailsafeAction::LandAlways,
+        },
+        ekf_thresh: p.get(Key::FAILSAFE_EKF_THRESH),
+        crash_check: whole(p, Key::FAILSAFE_CRASH_CHECK)? == 1,
+    })
+}
+
+fn fence_config(p: &ParamSet) -> Result<FenceConfig, ParamError> {
+    let kind = whole(p, Key::FENCE_KIND)? as u32;
+    Ok(FenceConfig {
+        enabled: whole(p, Key::FENCE_ENABLE)? == 1,
+        altitude: kind & 1 != 0,
+        circle: kind & 2 != 0,
+        action: match whole(p, Key::FENCE_ACTION)? {
+            0 => FailsafeAction::None,
+            1 | 3 | 5 => FailsafeAction::Rtl,
+            2 => FailsafeAction::Land,
+            _ => FailsafeAction::Brake,
+        },
+        radius: p.get(Key::FENCE_RADIUS_M),
+        alt_max: p.get(Key::FENCE_ALT_MAX_M),
+        margin: p.get(Key::FENCE_MARGIN_M),
+    })
+}
+
+fn battery_config(p: &ParamSet) -> Result<BatteryConfig, ParamError> {
+    let battery = BatteryConfig {
+        capacity_mah: p.get(Key::BATTERY_CAPACITY_MAH),
+        voltage_full: p.get(Key::BATTERY_VOLTAGE_FULL_V),
+        voltage_empty: p.get(Key::BATTERY_VOLTAGE_EMPTY_V),
+        efficiency: p.get(Key::BATTERY_EFFICIENCY),
+    };
+    if battery.voltage_empty >= battery.voltage_full {
+        return Err(p.invalid(
+            Key::BATTERY_VOLTAGE_EMPTY_V,
+            "must be below battery.voltage_full_v",
+        ));
+    }
+    Ok(battery)
+}
+
+fn rocket_config(p: &ParamSet) -> RocketConfig {
+    RocketConfig {
+        rocket: Rocket {
+            mass: p.get(Key::ROCKET_MASS_KG),
+            position_frd: frd_from_paper_body(Vector3::new(
+                p.get(Key::ROCKET_X_M),
+                0.0,
+                p.get(Key::ROCKET_Z_M),
+            )),
+            length: p.get(Key::ROCKET_LENGTH_M),
+        },
+        pulse: LaunchPulse {
+            friction_force: p.get(Key::ROCKET_FRICTION_N),
+            pitch_moment: p.get(Key::ROCKET_PITCH_MOMENT_NM),
+            duration_us: (p.get(Key::ROCKET_PULSE_MS) * 1000.0).round() as u64,
+        },
+        muzzle_speed: p.get(Key::ROCKET_MUZZLE_SPEED_MPS),
+        drag_per_mass: p.get(Key::ROCKET_DRAG_PER_MASS),
+    }
+}
+
+/// The magazine (no heavier than most of the vehicle), the trigger output and the range
+/// interlock.
+fn launcher_config(
+    p: &ParamSet,
+    rocket: &RocketConfig,
+    airframe: &Airframe,
+) -> Result<LauncherConfig, ParamError> {
+    let rounds = p.get(Key::LAUNCHER_ROUNDS);
+    if rounds.fract() != 0.0 {
+        return Err(p.invalid(Key::LAUNCHER_ROUNDS, "must be a whole number"));
+    }
+    if rounds * rocket.rocket.mass >= 0.8 * airframe.mass {
+        return Err(p.invalid(
+            Key::LAUNCHER_ROUNDS,
+            format!(
+                "{rounds} rockets of {} kg would be most of the {} kg vehicle",
+                rocket.rocket.mass, airframe.mass
+            ),
+        ));
+    }
+    let channel = p.get(Key::LAUNCHER_SERVO_CHANNEL);
+    if channel.fract() != 0.0 || (1.0..=4.0).contains(&channel) {
+        return Err(p.invalid(
+            Key::LAUNCHER_SERVO_CHANNEL,
+            "must be a whole number, 0 (off) or 5-16 (1-4 are the motors)",
+        ));
+    }
+    if p.get(Key::LAUNCHER_RANGE_MAX_M) > 0.0
+        && p.get(Key::LAUNCHER_RANGE_MIN_M) > p.get(Key::LAUNCHER_RANGE_MAX_M)
+    {
+        return Err(p.invalid(
+            Key::LAUNCHER_RANGE_MIN_M,
+            "must not exceed launcher.range_max_m",
+        ));
+    }
+    Ok(LauncherConfig {
+        rounds: rounds as u32,
+        max_speed: p.get(Key::LAUNCHER_MAX_SPEED_MPS),
+        max_tilt: p.get(Key::LAUNCHER_MAX_TILT_DEG).to_radians(),
+        range_min: p.get(Key::LAUNCHER_RANGE_MIN_M),
+        range_max: p.get(Key::LAUNCHER_RANGE_MAX_M),
+        servo_channel: channel as u16,
+        servo_fire_pwm: p.get(Key::LAUNCHER_SERVO_FIRE_PWM) as u16,
+    })
+}
+
+/// The sensors' `SIM_*` values. Where ArduPilot 4.6 renamed a parameter (SIM_GPS_* to
+/// SIM_GPS1_*) both names exist and `ParamSet` keeps them equal; the new one is read here.
+fn sensor_config(p: &ParamSet) -> Result<SensorConfig, ParamError> {
+    let flag = |key: Key| -> Result<bool, ParamError> { Ok(whole(p, key)? == 1) };
+    Ok(SensorConfig {
+        gps: GpsConfig {
+            enabled: flag(Key::SENSORS_GPS1_ENABLE)?,
+            rate_hz: p.get(Key::SENSORS_GPS1_HZ),
+            lag_s: p.get(Key::SENSORS_GPS1_LAG_MS) * 1e-3,
+            noise_m: p.get(Key::SENSORS_GPS1_NOISE_M),
+            satellites: whole(p, Key::SENSORS_GPS1_NUMSATS)? as u8,
+            glitch_lat_deg: p.get(Key::SENSORS_GPS1_GLITCH_X_DEG),
+            glitch_lon_deg: p.get(Key::SENSORS_GPS1_GLITCH_Y_DEG),
+            glitch_alt_m: p.get(Key::SENSORS_GPS1_GLITCH_Z_M),
+            cos_lat: 1.0,
+        },
+        baro: BaroConfig {
+            enabled: !flag(Key::SENSORS_BARO_DISABLE)?,
+            noise_m: p.get(Key::SENSORS_BARO_NOISE_M),
+            drift_mps: p.get(Key::SENSORS_BARO_DRIFT_MPS),
+            glitch_m: p.get(Key::SENSORS_BARO_GLITCH_M),
+        },
+        imu: ImuConfig {
+            gyro_noise: p.get(Key::SENSORS_GYR1_NOISE_DPS).to_radians(),
+            accel_noise: p.get(Key::SENSORS_ACC1_NOISE_MPS2),
+            gyro_bias: Vector3::new(
+                p.get(Key::SENSORS_GYR1_BIAS_X_RADPS),
+                p.get(Key::SENSORS_GYR1_BIAS_Y_RADPS),
+                p.get(Key::SENSORS_GYR1_BIAS_Z_RADPS),
+            ),
+            accel_bias: Vector3::new(
+                p.get(Key::SENSORS_ACC1_BIAS_X_MPS2),
+                p.get(Key::SENSORS_ACC1_BIAS_Y_MPS2),
+                p.get(Key::SENSORS_ACC1_BIAS_Z_MPS2),
+            ),
+            accel_failed: flag(Key::SENSORS_ACCEL1_FAIL)?,
+            thr_min: p.get(Key::SENSORS_INS_THR_MIN),
+        },
+        mag: MagConfig {
+            noise_mgauss: p.get(Key::SENSORS_MAG_NOISE_MGAUSS),
+            failed: flag(Key::SENSORS_MAG1_FAIL)?,
+        },
+        seed: whole(p, Key::SENSORS_SEED)? as u64,
+    })
+}
+
+/// A parameter that must be a whole number (an enumeration or a bit mask).
+fn whole(p: &ParamSet, key: Key) -> Result<i64, ParamError> {
     let v = p.get(key);
     if v.fract() != 0.0 {
         return Err(p.invalid(key, "must be a whole number"));
@@ -593,7 +671,7 @@ fn whole(p: &ParamSet, key: &str) -> Result<i64, ParamError> {
 }
 
 /// BATT_FS_LOW_ACT / BATT_FS_CRT_ACT.
-fn battery_action(p: &ParamSet, key: &str) -> Result<FailsafeAction, ParamError> {
+fn battery_action(p: &ParamSet, key: Key) -> Result<FailsafeAction, ParamError> {
     Ok(match whole(p, key)? {
         0 => FailsafeAction::None,
         1 | 4 => FailsafeAction::Land,

@@ -23,9 +23,9 @@ const AIR_DENSITY: f64 = 1.225;
 const ROTOR_RADIUS: f64 = 0.19;
 
 /// The parameter that loads the launcher's magazine (LNCH_ROUNDS).
-const ROUNDS_KEY: &str = "launcher.rounds";
+const ROUNDS_KEY: crate::params::Key = crate::params::Key::LAUNCHER_ROUNDS;
 /// Setting SIM_SHOVE_TIME starts a shove; it returns to 0 when the shove is over.
-const SHOVE_TIME_KEY: &str = "faults.shove_time_ms";
+const SHOVE_TIME_KEY: crate::params::Key = crate::params::Key::FAULTS_SHOVE_TIME_MS;
 /// What an injected WRONG battery fault makes the monitor read, as a fraction of the truth.
 const WRONG_BATTERY_FACTOR: f64 = 0.7;
 
@@ -578,10 +578,9 @@ impl SimVehicle {
         }
         if self.shove_started && !self.world.shoving() {
             self.shove_started = false;
-            if let Some(i) = crate::params::index_of(SHOVE_TIME_KEY) {
-                let _ = self.set_param(i, 0.0);
-                self.announce(i);
-            }
+            let i = SHOVE_TIME_KEY.index();
+            let _ = self.set_param(i, 0.0);
+            self.announce(i);
         }
     }
 

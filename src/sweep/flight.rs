@@ -5,7 +5,7 @@ use std::path::Path;
 use nalgebra::Vector3;
 
 use crate::dynamics::{Facade, Outcome};
-use crate::params::{ParamSet, index_of, resolve};
+use crate::params::{Key, ParamSet, resolve};
 use crate::sim::FlightLog;
 use crate::sim::scenario::{Scenario, Summary, run};
 
@@ -34,7 +34,7 @@ impl Prepared {
     /// Refuses draws the vehicle would not accept ([`SweepSpec::check_flyable`]).
     pub fn new(scenario: &Scenario, base: ParamSet, spec: SweepSpec) -> Result<Self, String> {
         spec.check_flyable(&base)?;
-        let seed_index = index_of("sensors.seed").expect("registry has sensors.seed");
+        let seed_index = Key::SENSORS_SEED.index();
         let mut scenario = scenario.clone();
         let mut notes = Vec::new();
         let overridden = |name: &str| {

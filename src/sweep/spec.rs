@@ -14,7 +14,7 @@
 //! Random draws are rounded to 6 significant digits before they are flown, so that runs.csv
 //! holds exactly the value each run used.
 
-use crate::params::{PARAMS, ParamSet, VehicleConfig, index_of, linked, resolve};
+use crate::params::{Key, PARAMS, ParamSet, VehicleConfig, linked, resolve};
 
 use super::table::SweepTable;
 
@@ -169,7 +169,7 @@ fn distance(a: &str, b: &str) -> usize {
 fn suggestion(name: &str) -> String {
     let best = PARAMS
         .iter()
-        .flat_map(|p| [p.mav_name, p.key])
+        .flat_map(|p| [p.mav_name, p.key.name()])
         .map(|n| (distance(name, n), n))
         .min();
     match best {
@@ -196,7 +196,7 @@ impl Vary {
                 suggestion(name)
             ))
         })?;
-        if Some(index) == index_of("sensors.seed") {
+        if index == Key::SENSORS_SEED.index() {
             return Err(fail(
                 "SIM_SEED is not varied: every run gets its own, derived from --seed and the run \
                  number"

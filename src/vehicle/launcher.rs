@@ -2,8 +2,7 @@
 //! airborne and a round loaded; it fires only when armed and with the vehicle steady; it goes
 //! safe after the last round and on landing. Each refusal says which condition failed.
 
-use super::autopilot::Refusal;
-use crate::control::Estimate;
+use super::refusal::Refusal;
 use crate::params::LauncherConfig;
 use crate::time::SimTime;
 
@@ -81,11 +80,13 @@ impl Launcher {
     }
 
     /// Checks every firing interlock and, if all hold, uses one round. The caller then carries
-    /// out the launch. `range` is the distance to the target window, if there is a target.
+    /// out the launch. `speed` (m/s) and `tilt` (rad) are the vehicle's; `range` is the distance
+    /// to the target window, if there is a target.
     pub fn fire(
         &mut self,
         now: SimTime,
-        estimate: &Estimate,
+        speed: f64,
+        tilt: f64,
         range: Option<f64>,
     ) -> Result<u32, Refusal> {
         if !self.armed {
@@ -94,14 +95,12 @@ impl Launcher {
         if self.loaded == 0 {
             return Err(Refusal("Fire: magazine empty".into()));
         }
-        let speed = estimate.velocity.norm();
         if speed > self.config.max_speed {
             return Err(Refusal(format!(
                 "Fire: moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
                 self.config.max_speed
             )));
         }
-        let tilt = estimate.tilt();
         if tilt > self.config.max_tilt {
             return Err(Refusal(format!(
                 "Fire: tilted {:.1} deg (LNCH_MAX_TILT {:.1})",

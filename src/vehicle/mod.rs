@@ -8,10 +8,11 @@ mod launcher;
 pub mod mission;
 mod mode;
 mod motor_test;
+mod refusal;
 
 pub use autopilot::{
     Action, ActiveFailsafes, Autopilot, BatteryReading, Event, FlightSample, GuidedTarget, Health,
-    Refusal, Severity, Sticks,
+    Severity, Sticks,
 };
 pub use geo::{GeoPoint, LocalFrame};
 pub use land_detector::LandDetector;
@@ -19,3 +20,4 @@ pub use launcher::Launcher;
 pub use mission::{MissionState, Plan, Task};
 pub use mode::FlightMode;
 pub use motor_test::{MotorTest, TestThrottle};
+pub use refusal::Refusal;

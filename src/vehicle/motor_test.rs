@@ -5,7 +5,7 @@
 //! Motors are named as ArduCopter names them: `seq` is the position in its test sequence
 //! (clockwise from the front-right, `frames::ARDUCOPTER_TEST_SEQUENCE`).
 
-use super::autopilot::Refusal;
+use super::refusal::Refusal;
 use crate::frames::{ARDUCOPTER_TEST_SEQUENCE, rotor_of_arducopter_output};
 use crate::time::SimTime;
 

@@ -11,6 +11,7 @@ use crate::control::{Estimate, Setpoint, wrap_pi};
 use crate::time::SimTime;
 use crate::vehicle::geo::GeoPoint;
 use crate::vehicle::mission::{Altitude, MissionState, Place, Plan, Task};
+use crate::vehicle::refusal::Refusal;
 
 /// Tasks done on the spot per update at most (a DO_JUMP loop with no navigation must not hang).
 const MAX_TASKS_PER_UPDATE: usize = 32;
@@ -132,9 +133,9 @@ impl Autopilot {
     }
 
     /// MISSION_SET_CURRENT: continue at `seq` (at once if flying the mission).
-    pub fn set_mission_seq(&mut self, seq: usize) -> Result<(), super::Refusal> {
+    pub fn set_mission_seq(&mut self, seq: usize) -> Result<(), Refusal> {
         if seq == 0 || seq >= self.auto.plan.tasks.len() {
-            return Err(super::Refusal::new(format!(
+            return Err(Refusal::new(format!(
                 "Mission: no item {seq} (1-{})",
                 self.auto.plan.len()
             )));
@@ -148,9 +149,9 @@ impl Autopilot {
     }
 
     /// MAV_CMD_DO_PAUSE_CONTINUE in AUTO: hold where the vehicle is, or go on.
-    pub fn pause_mission(&mut self, pause: bool) -> Result<(), super::Refusal> {
+    pub fn pause_mission(&mut self, pause: bool) -> Result<(), Refusal> {
         if self.mode != crate::vehicle::FlightMode::Auto {
-            return Err(super::Refusal::new(if pause {
+            return Err(Refusal::new(if pause {
                 "Failed to pause: not in AUTO"
             } else {
                 "Failed to resume: not in AUTO"
@@ -170,9 +171,9 @@ impl Autopilot {
     }
 
     /// Checks for entering AUTO: a mission, and a take-off first when starting on the ground.
-    pub(super) fn enter_auto(&mut self, landed: bool) -> Result<(), super::Refusal> {
+    pub(super) fn enter_auto(&mut self, landed: bool) -> Result<(), Refusal> {
         if self.auto.plan.is_empty() {
-            return Err(super::Refusal::new("AUTO: no mission loaded"));
+            return Err(Refusal::new("AUTO: no mission loaded"));
         }
         if self.auto.state == MissionState::Complete {
             self.auto.restart();
@@ -182,7 +183,7 @@ impl Autopilot {
                 .iter()
                 .find(|t| t.is_navigation());
             if !matches!(first_nav, Some(Task::Takeoff { .. })) {
-                return Err(super::Refusal::new("Auto: Missing Takeoff Cmd"));
+                return Err(Refusal::new("Auto: Missing Takeoff Cmd"));
             }
         }
         self.auto.phase = AutoPhase::Begin;
@@ -399,9 +400,8 @@ impl Autopilot {
                 self.auto.phase = AutoPhase::Land { target };
             }
             Task::ReturnToLaunch => {
-                let altitude_down = (self.home.z - self.config.rtl_alt).min(here.z);
                 self.hold = here;
-                self.rtl = RtlPhase::Climb { altitude_down };
+                self.rtl = self.rtl_climb(&here);
                 self.auto.phase = AutoPhase::Rtl;
             }
             Task::Delay { seconds } => {

@@ -4,11 +4,12 @@
 
 use nalgebra::Vector3;
 
-use super::{Autopilot, Refusal, Severity};
+use super::{Autopilot, Severity};
 use crate::control::Estimate;
 use crate::params::FailsafeAction;
 use crate::time::SimTime;
 use crate::vehicle::FlightMode;
+use crate::vehicle::refusal::Refusal;
 
 /// Which failsafes are active (each is cleared when its cause goes away, except the battery's).
 #[derive(Clone, Copy, Debug, Default)]

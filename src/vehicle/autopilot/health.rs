@@ -3,12 +3,13 @@
 //! the crash check (crash_check.cpp: FS_CRASH_CHECK), the thrust-loss check, and the
 //! pre-arm checks that need a 3-D fix and a good estimate.
 
-use super::{Autopilot, Refusal, Severity};
+use super::{Autopilot, Severity};
 use crate::control::Estimate;
 use crate::estimator::EstimatorStatus;
 use crate::params::EkfFailsafeAction;
 use crate::time::SimTime;
 use crate::vehicle::FlightMode;
+use crate::vehicle::refusal::Refusal;
 
 /// The EKF check runs at 10 Hz and trips after 10 failures in a row (1 s).
 const EKF_CHECK_PERIOD_US: u64 = 100_000;

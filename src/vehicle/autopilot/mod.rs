@@ -1,39 +1,36 @@
-//! The autopilot above the controller: arming, flight modes, guided targets, take-off, land,
-//! RTL, brake and auto-disarm, with ArduCopter's behaviour. Sans-IO and deterministic: time is
-//! passed in, the result is a setpoint, and what an operator should hear is queued as events.
+//! The autopilot above the controller, with ArduCopter's behaviour: arming, flight modes, BRAKE
+//! and the step that turns the mode into a setpoint. Its rooms: `guided` (GUIDED's targets and
+//! the take-off), `landing` (LAND, RTL, the disarm once landed), `auto` (missions), `pilot`
+//! (sticks), `failsafe` and `health`. Sans-IO and deterministic: time is passed in, the result
+//! is a setpoint, and what an operator should hear is queued as events.
 
 mod auto;
 mod failsafe;
+mod guided;
 mod health;
+mod landing;
 mod pilot;
 
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector3;
 
 use self::auto::AutoRun;
 use self::failsafe::FailsafeState;
 pub use self::failsafe::{ActiveFailsafes, BatteryReading};
+pub use self::guided::GuidedTarget;
 use self::health::HealthState;
 pub use self::health::{FlightSample, Health};
+use self::landing::RtlPhase;
 use self::pilot::PilotInput;
 pub use self::pilot::Sticks;
 use super::geo::{GeoPoint, LocalFrame};
 use super::launcher::Launcher;
 use super::mode::FlightMode;
+use super::refusal::Refusal;
 use crate::control::{Estimate, Setpoint, YawTarget};
 use crate::params::{
     AutopilotConfig, FailsafeConfig, FenceConfig, LandingConfig, PilotConfig, VehicleConfig,
 };
 use crate::time::SimTime;
-
-/// Why a request was refused, in words an operator understands.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Refusal(pub String);
-
-impl Refusal {
-    fn new(s: impl Into<String>) -> Self {
-        Self(s.into())
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Severity {
@@ -64,39 +61,8 @@ pub enum Action {
     SetSpeed(f64),
 }
 
-/// What GUIDED is flying to.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum GuidedTarget {
-    /// Hold or go to a point; heading None keeps the current heading target.
-    Position {
-        position: Vector3<f64>,
-        heading: f64,
-    },
-    /// Fly a velocity (refreshed by the GCS), with a position feed-forward target if given.
-    Velocity {
-        velocity: Vector3<f64>,
-        yaw: YawTarget,
-        received: SimTime,
-    },
-    /// Position with a velocity feed-forward.
-    PositionVelocity {
-        position: Vector3<f64>,
-        velocity: Vector3<f64>,
-        heading: f64,
-    },
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum RtlPhase {
-    Climb { altitude_down: f64 },
-    Return { altitude_down: f64 },
-    Land,
-}
-
 /// Horizontal speed below which BRAKE turns into a position hold, m/s.
 const BRAKE_STOP_SPEED: f64 = 0.3;
-/// Horizontal distance at which RTL's return leg counts as arrived, m.
-const RTL_ARRIVAL_M: f64 = 1.0;
 
 /// On the ground before a take-off, the hold target is this far below the vehicle (m, down).
 const GROUND_IDLE_DEPTH_M: f64 = 1.0;
@@ -230,7 +196,8 @@ impl Autopilot {
         estimate: &Estimate,
         range: Option<f64>,
     ) -> Result<u32, Refusal> {
-        self.launcher.fire(now, estimate, range)
+        self.launcher
+            .fire(now, estimate.velocity.norm(), estimate.tilt(), range)
     }
 
     /// Tells the operator something (a STATUSTEXT).
@@ -337,11 +304,10 @@ impl Autopilot {
                 self.enter_stick_mode(mode)
             }
             FlightMode::Rtl => {
-                let altitude_down = (self.home.z - self.config.rtl_alt).min(here.z);
                 self.rtl = if landed {
                     RtlPhase::Land
                 } else {
-                    RtlPhase::Climb { altitude_down }
+                    self.rtl_climb(&here)
                 };
             }
             _ => {}
@@ -393,154 +359,6 @@ impl Autopilot {
         self.takeoff_pending = false;
         self.say(Severity::Info, "Disarming motors");
         Ok(())
-    }
-
-    /// GUIDED take-off to `altitude` m above home.
-    pub fn takeoff(
-        &mut self,
-        altitude: f64,
-        estimate: &Estimate,
-        landed: bool,
-    ) -> Result<(), Refusal> {
-        if self.mode != FlightMode::Guided {
-            return Err(Refusal::new(format!(
-                "Takeoff: not in GUIDED (mode {})",
-                self.mode.name()
-            )));
-        }
-        if !self.armed {
-            return Err(Refusal::new("Takeoff: motors not armed"));
-        }
-        if !landed {
-            return Err(Refusal::new("Takeoff: already flying"));
-        }
-        let altitude = if altitude > 0.0 {
-            altitude
-        } else {
-            self.config.takeoff_alt
-        };
-        if !(altitude.is_finite() && altitude > 0.0 && altitude <= 1000.0) {
-            return Err(Refusal::new(format!(
-                "Takeoff: altitude {altitude} m out of range (0, 1000]"
-            )));
-        }
-        let mut target = estimate.position;
-        target.z = self.home.z - altitude;
-        self.guided = GuidedTarget::Position {
-            position: target,
-            heading: estimate.heading(),
-        };
-        self.takeoff_pending = true;
-        self.say(Severity::Info, format!("Takeoff to {altitude:.1} m"));
-        Ok(())
-    }
-
-    fn require_guided(&self, what: &str) -> Result<(), Refusal> {
-        if self.mode == FlightMode::Guided {
-            Ok(())
-        } else {
-            Err(Refusal::new(format!(
-                "{what}: not in GUIDED (mode {})",
-                self.mode.name()
-            )))
-        }
-    }
-
-    /// A guided target needs GUIDED, a vehicle in the air (or taking off) and finite numbers.
-    fn check_guided_target(
-        &self,
-        what: &str,
-        landed: bool,
-        vectors: &[&Vector3<f64>],
-    ) -> Result<(), Refusal> {
-        self.require_guided(what)?;
-        if landed && !self.takeoff_pending {
-            return Err(Refusal::new(format!(
-                "{what}: vehicle is on the ground (take off first)"
-            )));
-        }
-        if vectors.iter().all(|v| v.iter().all(|x| x.is_finite())) {
-            Ok(())
-        } else {
-            Err(Refusal::new(format!("{what}: not a finite number")))
-        }
-    }
-
-    /// GUIDED: go to a local NED point; `heading` None keeps the current heading target.
-    pub fn goto(
-        &mut self,
-        position: Vector3<f64>,
-        heading: Option<f64>,
-        landed: bool,
-    ) -> Result<(), Refusal> {
-        self.check_guided_target("Guided target", landed, &[&position])?;
-        self.check_fence("Guided target", &position)?;
-        let heading = heading.unwrap_or(self.current_heading_target());
-        self.guided = GuidedTarget::Position { position, heading };
-        Ok(())
-    }
-
-    /// GUIDED: fly a velocity until it is not refreshed for the velocity timeout.
-    pub fn fly_velocity(
-        &mut self,
-        velocity: Vector3<f64>,
-        yaw: Option<YawTarget>,
-        now: SimTime,
-        landed: bool,
-    ) -> Result<(), Refusal> {
-        self.check_guided_target("Guided velocity", landed, &[&velocity])?;
-        let yaw = yaw.unwrap_or(YawTarget::Heading(self.current_heading_target()));
-        self.guided = GuidedTarget::Velocity {
-            velocity,
-            yaw,
-            received: now,
-        };
-        Ok(())
-    }
-
-    /// GUIDED: position with a velocity feed-forward.
-    pub fn fly_position_velocity(
-        &mut self,
-        position: Vector3<f64>,
-        velocity: Vector3<f64>,
-        heading: Option<f64>,
-        landed: bool,
-    ) -> Result<(), Refusal> {
-        self.check_guided_target("Guided target", landed, &[&position, &velocity])?;
-        self.check_fence("Guided target", &position)?;
-        let heading = heading.unwrap_or(self.current_heading_target());
-        self.guided = GuidedTarget::PositionVelocity {
-            position,
-            velocity,
-            heading,
-        };
-        Ok(())
-    }
-
-    /// CONDITION_YAW: turn to `heading` (rad) in GUIDED, keeping the position target.
-    pub fn set_heading(&mut self, heading: f64) -> Result<(), Refusal> {
-        self.require_guided("Yaw")?;
-        if !heading.is_finite() {
-            return Err(Refusal::new("Yaw: heading is not a number"));
-        }
-        match &mut self.guided {
-            GuidedTarget::Position { heading: h, .. }
-            | GuidedTarget::PositionVelocity { heading: h, .. } => *h = heading,
-            GuidedTarget::Velocity { yaw, .. } => *yaw = YawTarget::Heading(heading),
-        }
-        Ok(())
-    }
-
-    fn current_heading_target(&self) -> f64 {
-        match self.guided {
-            GuidedTarget::Position { heading, .. }
-            | GuidedTarget::PositionVelocity { heading, .. } => heading,
-            GuidedTarget::Velocity {
-                yaw: YawTarget::Heading(h),
-                ..
-            } => h,
-            GuidedTarget::Velocity { .. } => self.heading,
-        }
     }
 
     /// Moves home (where RTL returns) to `home` (geodetic).
@@ -601,124 +419,6 @@ impl Autopilot {
             }
             FlightMode::Land => self.land_setpoint(estimate, self.hold.xy()),
             FlightMode::Rtl => self.rtl_setpoint(estimate),
-        }
-    }
-
-    fn landing_checks(&mut self, now: SimTime, landed: bool) {
-        if !landed {
-            self.landed_since = None;
-            if self.was_landed && self.armed {
-                self.takeoff_pending = false;
-            }
-            self.was_landed = false;
-            return;
-        }
-        self.was_landed = true;
-        if self.launcher.is_armed() {
-            self.launcher.on_landed();
-            self.say(Severity::Notice, "Launcher safe (landed)");
-        }
-        if !self.armed {
-            return;
-        }
-        let since = *self.landed_since.get_or_insert(now);
-        let auto_landing = self.mode == FlightMode::Auto && self.auto_landing();
-        if matches!(self.mode, FlightMode::Land)
-            || matches!(self.mode, FlightMode::Rtl) && self.rtl == RtlPhase::Land
-            || auto_landing
-        {
-            if self.takeoff_pending {
-                return;
-            }
-            self.armed = false;
-            self.say(Severity::Info, "Landed: disarming motors");
-            if auto_landing {
-                let here = self.hold;
-                self.auto_landed(here);
-            }
-            return;
-        }
-        if self.takeoff_pending {
-            return;
-        }
-        if self.config.disarm_delay > 0.0
-            && now.micros_since(since) as f64 >= self.config.disarm_delay * 1e6
-        {
-            self.armed = false;
-            self.say(Severity::Info, "Auto disarmed (landed)");
-        }
-    }
-
-    fn guided_setpoint(&mut self, now: SimTime, estimate: &Estimate) -> Setpoint {
-        match self.guided {
-            GuidedTarget::Position { position, heading } => hold(position, heading),
-            GuidedTarget::PositionVelocity {
-                position,
-                velocity,
-                heading,
-            } => Setpoint::Position {
-                position,
-                velocity,
-                yaw: YawTarget::Heading(heading),
-            },
-            GuidedTarget::Velocity {
-                velocity,
-                yaw,
-                received,
-            } => {
-                if now.micros_since(received) as f64 > self.config.velocity_timeout * 1e6 {
-                    // Stale velocity: stop and hold where we are (ArduCopter's guided timeout).
-                    let heading = estimate.heading();
-                    self.guided = GuidedTarget::Position {
-                        position: estimate.position,
-                        heading,
-                    };
-                    self.say(Severity::Warning, "Guided velocity timed out: holding");
-                    hold(estimate.position, heading)
-                } else {
-                    Setpoint::Velocity { velocity, yaw }
-                }
-            }
-        }
-    }
-
-    fn land_setpoint(&self, estimate: &Estimate, north_east: Vector2<f64>) -> Setpoint {
-        let height = self.home.z - estimate.position.z;
-        let rate = if height > self.landing.alt_low {
-            self.speed_down
-        } else {
-            self.landing.speed
-        };
-        Setpoint::HorizontalClimb {
-            north_east,
-            climb_rate: -rate,
-            yaw: YawTarget::Heading(self.heading),
-        }
-    }
-
-    fn rtl_setpoint(&mut self, estimate: &Estimate) -> Setpoint {
-        let here = estimate.position;
-        match self.rtl {
-            RtlPhase::Climb { altitude_down } => {
-                if here.z <= altitude_down + 0.5 {
-                    self.rtl = RtlPhase::Return { altitude_down };
-                }
-                hold(
-                    Vector3::new(self.hold.x, self.hold.y, altitude_down),
-                    self.heading,
-                )
-            }
-            RtlPhase::Return { altitude_down } => {
-                let target = Vector3::new(self.home.x, self.home.y, altitude_down);
-                if (here.xy() - target.xy()).norm() < RTL_ARRIVAL_M
-                    && estimate.velocity.norm() < 0.5
-                {
-                    self.rtl = RtlPhase::Land;
-                    self.hold = target;
-                }
-                hold(target, self.heading)
-            }
-            RtlPhase::Land => self.land_setpoint(estimate, self.home.xy()),
         }
     }
 }
