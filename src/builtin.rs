@@ -135,22 +135,103 @@ fn shipped(dir: &str, name_or_path: &str) -> PathBuf {
     path.to_path_buf()
 }
 
+/// A kind of shipped file that the command line names: a file if one exists at that path, else a
+/// shipped one by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shipped {
+    Scenario,
+    Training,
+}
+
+impl Shipped {
+    fn dir(self) -> &'static str {
+        match self {
+            Shipped::Scenario => SCENARIO_DIR,
+            Shipped::Training => TRAINING_DIR,
+        }
+    }
+
+    /// What an error calls one.
+    fn noun(self) -> &'static str {
+        match self {
+            Shipped::Scenario => "scenario",
+            Shipped::Training => "training task",
+        }
+    }
+
+    /// The shipped files' names (`paper`, …).
+    pub fn names(self) -> Vec<&'static str> {
+        shipped_names(self.dir())
+    }
+
+    /// The file `name_or_path` names (which may not exist).
+    pub fn path(self, name_or_path: &str) -> PathBuf {
+        shipped(self.dir(), name_or_path)
+    }
+
+    /// The file `name_or_path` names, refused (listing the shipped names) when it is neither a
+    /// file nor a shipped one.
+    pub fn find(self, name_or_path: &str) -> Result<PathBuf, String> {
+        let path = self.path(name_or_path);
+        if path.is_file() || is_builtin(&path) {
+            Ok(path)
+        } else {
+            Err(format!(
+                "{name_or_path}: no such file, and no shipped {} of that name (shipped: {})",
+                self.noun(),
+                self.names().join(", ")
+            ))
+        }
+    }
+}
+
 /// The shipped scenarios' names (`paper`, …).
 pub fn scenario_names() -> Vec<&'static str> {
-    shipped_names(SCENARIO_DIR)
+    Shipped::Scenario.names()
 }
 
 /// A scenario by path or shipped name.
 pub fn scenario(name_or_path: &str) -> PathBuf {
-    shipped(SCENARIO_DIR, name_or_path)
+    Shipped::Scenario.path(name_or_path)
 }
 
 /// The shipped training tasks' names (`paper`, `paper-windy-gps-loss`).
 pub fn training_names() -> Vec<&'static str> {
-    shipped_names(TRAINING_DIR)
+    Shipped::Training.names()
 }
 
 /// A training task by path or shipped name.
 pub fn training(name_or_path: &str) -> PathBuf {
-    shipped(TRAINING_DIR, name_or_path)
+    Shipped::Training.path(name_or_path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shipped_name_or_a_file_is_found_and_anything_else_refused_with_the_list() {
+        assert_eq!(
+            Shipped::Scenario.find("paper").unwrap(),
+            PathBuf::from("builtin:params/scenarios/paper.toml")
+        );
+        assert_eq!(
+            Shipped::Training.find("paper-windy-gps-loss").unwrap(),
+            PathBuf::from("builtin:params/training/paper-windy-gps-loss.toml")
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("mine.toml");
+        std::fs::write(&file, "").unwrap();
+        let named = file.to_str().unwrap();
+        assert_eq!(Shipped::Training.find(named).unwrap(), file);
+        assert_eq!(
+            Shipped::Scenario.find("nope").unwrap_err(),
+            "nope: no such file, and no shipped scenario of that name (shipped: paper, paper-wind)"
+        );
+        assert_eq!(
+            Shipped::Training.find("nope").unwrap_err(),
+            "nope: no such file, and no shipped training task of that name \
+             (shipped: paper, paper-windy-gps-loss)"
+        );
+    }
 }

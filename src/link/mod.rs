@@ -4,23 +4,40 @@
 //! Untrusted input is bounded everywhere: channels have fixed capacity (a full one drops),
 //! a stream buffer is capped in `codec`, and each loop turn handles a bounded number of frames
 //! before the simulation steps again, so a flood slows nothing but itself.
+//!
+//! The rooms: `endpoint` (what the command line names), `udp` and `tcp` (an endpoint kind
+//! each: binding, reader and writer tasks, how a peer is reached), `inbound` (what those tasks
+//! send the loop), `peers` (the link table: what arrives delivered to the core, what the core
+//! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
+//! clock), `persist` (the state folder). `run` below is the loop; each part of a turn is a
+//! method of `Running`. An endpoint of a new kind is a file of its own, bound in `bind`, with
+//! an `Inbound` variant if it hears anything.
 
-use std::collections::HashMap;
+mod endpoint;
+mod inbound;
+mod pacer;
+mod peers;
+mod persist;
+mod tcp;
+mod udp;
+
+pub use endpoint::{Endpoint, Speedup};
+
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, UdpSocket};
 use tokio::sync::mpsc;
 
-use crate::files::{write_atomically, write_private};
-use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
-use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
+use crate::mavlink::codec::Frame;
+use crate::mavlink::core::MavlinkVehicle;
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
 use crate::sim::SimVehicle;
-use crate::time::SimTime;
 use crate::vehicle::Severity;
+
+use inbound::Inbound;
+use pacer::Pacer;
+use peers::Peers;
 
 /// A request to stop the vehicle cleanly (Ctrl-C, SIGTERM), from any task.
 #[derive(Debug, Default)]
@@ -42,83 +59,6 @@ impl Stop {
     }
 }
 
-/// Where to send or listen.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Endpoint {
-    Udp(SocketAddr),
-    Tcp(SocketAddr),
-}
-
-impl std::fmt::Display for Endpoint {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Endpoint::Udp(a) => write!(f, "udp:{a}"),
-            Endpoint::Tcp(a) => write!(f, "tcp:{a}"),
-        }
-    }
-}
-
-impl std::str::FromStr for Endpoint {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        let (kind, addr) = s
-            .split_once(':')
-            .ok_or_else(|| format!("`{s}`: expected udp:HOST:PORT or tcp:HOST:PORT"))?;
-        let addr: SocketAddr = addr.parse().map_err(|e| format!("`{s}`: {e}"))?;
-        match kind {
-            "udp" => Ok(Endpoint::Udp(addr)),
-            "tcp" => Ok(Endpoint::Tcp(addr)),
-            _ => Err(format!("`{s}`: expected udp: or tcp:")),
-        }
-    }
-}
-
-/// Simulated seconds per wall second.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Speedup {
-    Factor(f64),
-    Max,
-}
-
-impl Speedup {
-    /// SIM_SPEEDUP's value for this speedup (0 = as fast as possible).
-    pub fn as_param(self) -> f64 {
-        match self {
-            Speedup::Factor(f) => f,
-            Speedup::Max => 0.0,
-        }
-    }
-
-    /// The speedup to plan telemetry with before one is measured (`max` is measured each second).
-    fn expected(self) -> f64 {
-        match self {
-            Speedup::Factor(f) => f,
-            Speedup::Max => 1000.0,
-        }
-    }
-
-    fn from_param(x: f64) -> Self {
-        if x > 0.0 {
-            Speedup::Factor(x)
-        } else {
-            Speedup::Max
-        }
-    }
-}
-
-impl std::str::FromStr for Speedup {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        if s == "max" {
-            return Ok(Speedup::Max);
-        }
-        match s.parse::<f64>() {
-            Ok(f) if f.is_finite() && f > 0.0 && f <= 100_000.0 => Ok(Speedup::Factor(f)),
-            _ => Err(format!("`{s}`: a factor in (0, 100000] or `max`")),
-        }
-    }
-}
-
 pub struct RunOptions {
     /// UDP targets the vehicle sends to first.
     pub outs: Vec<SocketAddr>,
@@ -135,54 +75,12 @@ pub struct RunOptions {
     pub stop: Arc<Stop>,
 }
 
-/// Whether signing is (or will be at start) on: a key given, or one stored.
-pub fn signing_configured(options: &RunOptions) -> bool {
-    options.signing_key.is_some() || options.signing_file.as_ref().is_some_and(|f| f.exists())
-}
-
-/// A UDP peer heard on a listening socket is forgotten after this much silence.
-const PEER_TIMEOUT: Duration = Duration::from_secs(10);
-/// UDP peers (over all sockets) at most; datagrams from further new addresses are ignored.
-const MAX_UDP_PEERS: usize = 64;
-/// TCP clients at most; further connections are closed at once.
-const MAX_TCP_CLIENTS: u64 = 64;
 /// Frames handled per loop turn before the simulation steps again.
 const FRAMES_PER_TURN: usize = 2000;
-/// Longest stretch of simulated time stepped in one turn, µs (keeps the loop responsive).
-const MAX_SIM_PER_TURN_US: u64 = 20_000;
+/// Capacity of every channel: endpoint tasks → loop, loop → each TCP writer.
 const CHANNEL: usize = 4096;
-
-enum Inbound {
-    Datagram {
-        socket: usize,
-        from: SocketAddr,
-        data: Vec<u8>,
-    },
-    TcpOpen {
-        link: LinkId,
-        writer: mpsc::Sender<Vec<u8>>,
-        info: LinkInfo,
-    },
-    TcpData {
-        link: LinkId,
-        frames: Vec<Frame>,
-    },
-    TcpClosed {
-        link: LinkId,
-    },
-}
-
-enum Peer {
-    Udp {
-        socket: usize,
-        addr: SocketAddr,
-        fixed: bool,
-        last: Instant,
-    },
-    Tcp {
-        writer: mpsc::Sender<Vec<u8>>,
-    },
-}
+/// How often silent UDP peers are looked for (and the achieved speedup logged).
+const AGEING_PERIOD: Duration = Duration::from_secs(1);
 
 /// Runs the vehicle until it is stopped (`options.stop`), shut down over MAVLink, or, when
 /// recording, its training session is over or it is rebooted. A recorder sees every frame in
@@ -192,514 +90,229 @@ pub async fn run(
     options: RunOptions,
     recording: Option<RecordPlan>,
 ) -> std::io::Result<EndReason> {
-    let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
-    let mut sockets: Vec<Arc<UdpSocket>> = Vec::new();
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
-    if let Some(file) = &options.signing_file
-        && file.exists()
-    {
-        // A key from an earlier run: a file that cannot be read stops the start, since running
-        // unsigned would silently open the vehicle.
-        let text = std::fs::read_to_string(file)
-            .map_err(|e| std::io::Error::other(format!("{}: cannot read: {e}", file.display())))?;
-        core.restore_signing(&text)
-            .map_err(|e| std::io::Error::other(format!("{}: {e}", file.display())))?;
-        tracing::info!("{}: signing key restored", file.display());
-    }
-    if let Some(key) = options.signing_key {
-        core.provision_key(key);
-    }
-    let trusted = |e: Endpoint| options.accept_unsigned.contains(&e);
-    let mut trusted_sockets: std::collections::HashSet<usize> = Default::default();
-    if let Some(file) = vehicle.mission_file()
-        && file.exists()
-    {
-        // A mission from an earlier run; one that cannot be read is reported and ignored.
-        match std::fs::read_to_string(&file)
-            .map_err(|e| e.to_string())
-            .and_then(|text| core.restore_mission(&text, &mut vehicle))
-        {
-            Ok(n) => tracing::info!("{}: mission of {n} items restored", file.display()),
-            Err(e) => tracing::warn!("{}: mission not restored: {e}", file.display()),
-        }
-    }
-    let mut peers: HashMap<LinkId, Peer> = HashMap::new();
-    let mut udp_links: HashMap<(usize, SocketAddr), LinkId> = HashMap::new();
-    let mut next_link = 0u64;
-    let mut new_link = || {
-        next_link += 1;
-        LinkId(next_link)
-    };
-
-    for addr in &options.outs {
-        let bind: SocketAddr = if addr.ip().is_loopback() {
-            "127.0.0.1:0"
-        } else {
-            "0.0.0.0:0"
-        }
-        .parse()
-        .expect("literal");
-        let socket = Arc::new(UdpSocket::bind(bind).await?);
-        let index = sockets.len();
-        sockets.push(socket.clone());
-        spawn_udp_reader(index, socket, tx.clone());
-        if trusted(Endpoint::Udp(*addr)) {
-            trusted_sockets.insert(index);
-        }
-        let link = new_link();
-        udp_links.insert((index, *addr), link);
-        peers.insert(
-            link,
-            Peer::Udp {
-                socket: index,
-                addr: *addr,
-                fixed: true,
-                last: Instant::now(),
-            },
-        );
-        core.add_link_with(
-            link,
-            LinkInfo {
-                loopback: addr.ip().is_loopback(),
-                trusted: trusted_sockets.contains(&index),
-            },
-        );
-        tracing::info!("sending to udp:{addr}");
-    }
-    let tcp_ids = Arc::new(std::sync::atomic::AtomicU64::new(1 << 32));
-    for endpoint in &options.listens {
-        match *endpoint {
-            Endpoint::Udp(addr) => {
-                let socket = Arc::new(
-                    UdpSocket::bind(addr)
-                        .await
-                        .map_err(|e| with_addr(e, "udp", addr))?,
-                );
-                let index = sockets.len();
-                sockets.push(socket.clone());
-                spawn_udp_reader(index, socket, tx.clone());
-                if trusted(Endpoint::Udp(addr)) {
-                    trusted_sockets.insert(index);
-                }
-                tracing::info!("listening on udp:{addr}");
-            }
-            Endpoint::Tcp(addr) => {
-                let listener = TcpListener::bind(addr)
-                    .await
-                    .map_err(|e| with_addr(e, "tcp", addr))?;
-                tracing::info!("listening on tcp:{addr}");
-                let (tx, ids) = (tx.clone(), tcp_ids.clone());
-                let open = Arc::new(std::sync::atomic::AtomicU64::new(0));
-                let listener_trusted = trusted(Endpoint::Tcp(addr));
-                tokio::spawn(async move {
-                    loop {
-                        let (stream, from) = match listener.accept().await {
-                            Ok(c) => c,
-                            Err(e) => {
-                                // e.g. out of file descriptors: wait rather than spin.
-                                tracing::warn!("tcp accept: {e}");
-                                tokio::time::sleep(Duration::from_millis(100)).await;
-                                continue;
-                            }
-                        };
-                        if open.load(std::sync::atomic::Ordering::Relaxed) >= MAX_TCP_CLIENTS {
-                            tracing::warn!(
-                                "tcp client {from} refused: {MAX_TCP_CLIENTS} connected"
-                            );
-                            continue; // dropping the stream closes it
-                        }
-                        let _ = stream.set_nodelay(true);
-                        let link = LinkId(ids.fetch_add(1, std::sync::atomic::Ordering::Relaxed));
-                        tracing::info!("tcp client {from}");
-                        let info = LinkInfo {
-                            loopback: from.ip().is_loopback(),
-                            trusted: listener_trusted,
-                        };
-                        spawn_tcp_client(link, info, stream, tx.clone(), open.clone());
-                    }
-                });
-            }
-        }
-    }
-    drop(tx);
-
+    persist::restore(&options, &mut core, &mut vehicle)?;
+    let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
+    let peers = bind(&options, &mut core, tx).await?;
     // Every link is up: only now does a recording start (a failed start leaves no folder).
-    let mut recorder = match recording {
+    let recorder = match recording {
         Some(plan) => Some(
             Recorder::create(&plan.dir, plan.task, &mut vehicle, plan.clock)
                 .map_err(std::io::Error::other)?,
         ),
         None => None,
     };
-
-    let mut wall0 = Instant::now();
-    let mut sim0 = vehicle.time();
-    let mut speedup = Speedup::from_param(vehicle.config().sim.speedup);
-    core.set_wall_speedup(speedup.expected());
-    let mut last_aging = Instant::now();
+    let mut pacer = Pacer::new(
+        Speedup::from_param(vehicle.config().sim.speedup),
+        Instant::now(),
+        vehicle.time(),
+    );
+    core.set_wall_speedup(pacer.speedup().expected());
+    let mut running = Running {
+        core,
+        vehicle,
+        peers,
+        recorder,
+    };
+    let mut last_ageing = Instant::now();
     let end = loop {
-        // 1. Frames that have arrived (bounded per turn).
-        let mut handled = 0;
-        while handled < FRAMES_PER_TURN {
-            let Ok(msg) = rx.try_recv() else { break };
-            handled += 1;
-            let frames = handle_inbound(
-                msg,
-                &mut core,
-                &mut vehicle,
-                &mut peers,
-                &mut udp_links,
-                &mut new_link,
-                &trusted_sockets,
-            );
-            record_frames(&mut recorder, &frames, vehicle.time());
-            flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
+        running.take_arrived(&mut rx);
+        running.advance(&mut pacer);
+        running.send_telemetry();
+        persist::save(&options, &mut running.core, &mut running.vehicle);
+        if let Some(end) = running.end_or_reboot(&options.stop) {
+            break end;
         }
+        if last_ageing.elapsed() > AGEING_PERIOD {
+            last_ageing = Instant::now();
+            running.age(&pacer);
+        }
+        running.wait(&mut rx, &pacer, &options.stop).await;
+    };
+    running.finish(end).await;
+    Ok(end)
+}
 
-        // 2. Simulated time catches up with the wall clock (or runs flat out). SIM_SPEEDUP
-        //    may change at any time: time is then measured afresh from here.
-        let wanted = Speedup::from_param(vehicle.config().sim.speedup);
-        if wanted != speedup {
-            speedup = wanted;
-            wall0 = Instant::now();
-            sim0 = vehicle.time();
-            core.set_wall_speedup(speedup.expected());
-        }
-        let target = match speedup {
-            Speedup::Factor(f) => {
-                sim0.after_micros((wall0.elapsed().as_secs_f64() * f * 1e6) as u64)
+/// Binds every endpoint: the `--out` targets, then each `--listen`, in order. `tx` goes to
+/// their tasks only, so the loop's channel closes when they all end.
+async fn bind(
+    options: &RunOptions,
+    core: &mut MavlinkVehicle,
+    tx: mpsc::Sender<Inbound>,
+) -> std::io::Result<Peers> {
+    let trusted = |e: Endpoint| options.accept_unsigned.contains(&e);
+    let mut peers = Peers::default();
+    for addr in &options.outs {
+        let socket = udp::Socket::sending_to(*addr, trusted(Endpoint::Udp(*addr))).await?;
+        let index = peers.add_socket(socket, &tx);
+        let (link, info) = peers.add_udp(index, *addr, true);
+        core.add_link_with(link, info);
+        tracing::info!("sending to udp:{addr}");
+    }
+    let tcp_ids = tcp::LinkIds::default();
+    for endpoint in &options.listens {
+        match *endpoint {
+            Endpoint::Udp(addr) => {
+                let socket = udp::Socket::listening(addr, trusted(*endpoint)).await?;
+                peers.add_socket(socket, &tx);
+                tracing::info!("listening on udp:{addr}");
             }
-            Speedup::Max => vehicle.time().after_micros(MAX_SIM_PER_TURN_US),
-        };
-        let limit = vehicle.time().after_micros(MAX_SIM_PER_TURN_US);
-        while vehicle.time() < target.min(limit) {
-            vehicle.step();
-            if let Some(r) = recorder.as_mut() {
-                r.after_step(&mut vehicle);
+            Endpoint::Tcp(addr) => tcp::listen(addr, trusted(*endpoint), &tcp_ids, &tx).await?,
+        }
+    }
+    Ok(peers)
+}
+
+fn cannot_listen(e: std::io::Error, kind: &str, addr: SocketAddr) -> std::io::Error {
+    std::io::Error::new(e.kind(), format!("cannot listen on {kind}:{addr}: {e}"))
+}
+
+/// The loop's state between turns.
+struct Running {
+    core: MavlinkVehicle,
+    vehicle: SimVehicle,
+    peers: Peers,
+    recorder: Option<Recorder>,
+}
+
+impl Running {
+    /// The one inbound path: to the core, into the tlog, and the replies out at once.
+    fn inbound(&mut self, msg: Inbound) {
+        let frames = self.peers.deliver(msg, &mut self.core, &mut self.vehicle);
+        self.record(&frames);
+        self.flush();
+    }
+
+    /// Frames that came in, into the tlog.
+    fn record(&mut self, frames: &[Frame]) {
+        if let Some(r) = self.recorder.as_mut() {
+            for f in frames {
+                r.frame(&f.raw, self.vehicle.time());
             }
         }
-        if matches!(speedup, Speedup::Factor(_)) && target > limit {
-            // Falling behind: do not try to catch up in a burst later.
-            wall0 = Instant::now();
-            sim0 = vehicle.time();
+    }
+
+    fn flush(&mut self) {
+        let now = self.vehicle.time();
+        self.peers.flush(&mut self.core, &mut self.recorder, now);
+    }
+
+    /// 1. The frames that have arrived, at most `FRAMES_PER_TURN`.
+    fn take_arrived(&mut self, rx: &mut mpsc::Receiver<Inbound>) {
+        for _ in 0..FRAMES_PER_TURN {
+            let Ok(msg) = rx.try_recv() else { break };
+            self.inbound(msg);
         }
-        let unix_us = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_micros() as u64);
-        core.set_wall_clock(unix_us, vehicle.autopilot().sysid());
-        core.poll(&mut vehicle);
-        flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
-        if let Some(r) = recorder.as_mut() {
+    }
+
+    /// 2. Simulated time catches up with the wall clock (or runs a turn flat out).
+    fn advance(&mut self, pacer: &mut Pacer) {
+        let wanted = Speedup::from_param(self.vehicle.config().sim.speedup);
+        if pacer.follow(wanted, Instant::now(), self.vehicle.time()) {
+            self.core.set_wall_speedup(wanted.expected());
+        }
+        let turn = pacer.turn(Instant::now(), self.vehicle.time());
+        while self.vehicle.time() < turn.until {
+            self.vehicle.step();
+            if let Some(r) = self.recorder.as_mut() {
+                r.after_step(&mut self.vehicle);
+            }
+        }
+        if turn.behind {
+            pacer.restart(Instant::now(), self.vehicle.time());
+        }
+    }
+
+    /// The core's telemetry for the new time, out; the recorder's files flushed.
+    fn send_telemetry(&mut self) {
+        let unix_us = crate::wall_clock::unix_micros();
+        self.core
+            .set_wall_clock(unix_us, self.vehicle.autopilot().sysid());
+        self.core.poll(&mut self.vehicle);
+        self.flush();
+        if let Some(r) = self.recorder.as_mut() {
             r.flush();
         }
+    }
 
-        // 3. Housekeeping: persistence, reboot, silent UDP peers.
-        if let Some(stored) = core.take_signing_to_persist()
-            && let Some(file) = &options.signing_file
-        {
-            let result = match stored {
-                Some(text) => write_private(file, &text),
-                None if file.exists() => std::fs::remove_file(file),
-                None => Ok(()),
-            };
-            if let Err(e) = result {
-                tracing::warn!("{}: cannot save the signing key: {e}", file.display());
-            }
+    /// 3. Why the run ends, if it does; a reboot without a recording replaces the vehicle.
+    fn end_or_reboot(&mut self, stop: &Stop) -> Option<EndReason> {
+        if stop.is_requested() {
+            return Some(EndReason::Signal);
         }
-        if let Some((file, text)) = vehicle.take_param_overlay()
-            && let Err(e) = write_atomically(&file, &text)
-        {
-            tracing::warn!("{}: cannot save parameters: {e}", file.display());
+        if self.core.take_shutdown_request() {
+            return Some(EndReason::Shutdown);
         }
-        if let Some(text) = core.take_mission_to_persist()
-            && let Some(file) = vehicle.mission_file()
-            && let Err(e) = write_atomically(&file, &text)
-        {
-            tracing::warn!("{}: cannot save the mission: {e}", file.display());
+        if self.recorder.as_ref().is_some_and(Recorder::is_over) {
+            return Some(EndReason::SessionOver);
         }
-        if options.stop.is_requested() {
-            break EndReason::Signal;
-        }
-        if core.take_shutdown_request() {
-            break EndReason::Shutdown;
-        }
-        if recorder.as_ref().is_some_and(Recorder::is_over) {
-            break EndReason::SessionOver;
-        }
-        if core.take_reboot_request() {
-            if recorder.is_some() {
+        if self.core.take_reboot_request() {
+            if self.recorder.is_some() {
                 // The recorded session ends with the vehicle's power.
-                break EndReason::Reboot;
+                return Some(EndReason::Reboot);
             }
-            match vehicle.rebooted() {
+            match self.vehicle.rebooted() {
                 Ok(v) => {
-                    vehicle = v;
-                    core.install_mission(&mut vehicle);
+                    self.vehicle = v;
+                    self.core.install_mission(&mut self.vehicle);
                     tracing::info!("rebooted");
                 }
                 Err(e) => tracing::warn!("reboot failed, keeping the running vehicle: {e}"),
             }
         }
-        if last_aging.elapsed() > Duration::from_secs(1) {
-            last_aging = Instant::now();
-            let wall = wall0.elapsed().as_secs_f64();
-            let sim = vehicle.time().micros_since(sim0) as f64 * 1e-6;
-            tracing::debug!(
-                "simulated {sim:.1} s in {wall:.1} s wall ({:.0}x)",
-                sim / wall.max(1e-9)
-            );
-            let stale: Vec<LinkId> = peers
-                .iter()
-                .filter(|(_, p)| matches!(p, Peer::Udp { fixed: false, last, .. } if last.elapsed() > PEER_TIMEOUT))
-                .map(|(l, _)| *l)
-                .collect();
-            for link in stale {
-                peers.remove(&link);
-                udp_links.retain(|_, l| *l != link);
-                core.remove_link(link);
-            }
-        }
-
-        // 4. Wait for the next step or the next frame.
-        match speedup {
-            Speedup::Max => tokio::task::yield_now().await,
-            Speedup::Factor(f) => {
-                let step = Duration::from_micros(vehicle.config().sim.step_us)
-                    .div_f64(f)
-                    .max(Duration::from_micros(200));
-                tokio::select! {
-                    msg = rx.recv() => {
-                        if let Some(msg) = msg {
-                            let frames = handle_inbound(msg, &mut core, &mut vehicle, &mut peers, &mut udp_links, &mut new_link, &trusted_sockets);
-                            record_frames(&mut recorder, &frames, vehicle.time());
-                            flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
-                        }
-                    }
-                    _ = tokio::time::sleep(step) => {}
-                    _ = options.stop.notify.notified() => {}
-                }
-            }
-        }
-    };
-
-    // A clean end: the operator hears why, the record is closed and its debrief written.
-    if recorder.is_some() {
-        let text = match end {
-            EndReason::SessionOver => "Training session over: writing the debrief",
-            _ => "Session recorded: writing the debrief",
-        };
-        vehicle.autopilot_mut().notify(Severity::Notice, text);
+        None
     }
-    core.poll(&mut vehicle);
-    flush(&mut core, &peers, &sockets, &mut recorder, vehicle.time());
-    if let Some(r) = recorder.take() {
-        let dir = r.dir().to_path_buf();
-        match r.finish(&vehicle, end) {
-            Ok(page) => tracing::info!(
-                "session recorded in {}: debrief {}",
-                dir.display(),
-                page.display()
-            ),
-            Err(e) => tracing::error!("{}: debrief not written: {e}", dir.display()),
-        }
+
+    /// Silent UDP peers forgotten; the achieved speedup logged.
+    fn age(&mut self, pacer: &Pacer) {
+        let (sim, wall) = pacer.progress(Instant::now(), self.vehicle.time());
+        tracing::debug!(
+            "simulated {sim:.1} s in {wall:.1} s wall ({:.0}x)",
+            sim / wall.max(1e-9)
+        );
+        self.peers.forget_silent(Instant::now(), &mut self.core);
     }
-    // The TCP writers are tasks of this runtime: give them a moment to send the last frames.
-    tokio::time::sleep(Duration::from_millis(200)).await;
-    Ok(end)
-}
 
-/// Frames that came in, into the tlog.
-fn record_frames(recorder: &mut Option<Recorder>, frames: &[Frame], now: SimTime) {
-    if let Some(r) = recorder.as_mut() {
-        for f in frames {
-            r.frame(&f.raw, now);
-        }
-    }
-}
-
-fn with_addr(e: std::io::Error, kind: &str, addr: SocketAddr) -> std::io::Error {
-    std::io::Error::new(e.kind(), format!("cannot listen on {kind}:{addr}: {e}"))
-}
-
-fn handle_inbound(
-    msg: Inbound,
-    core: &mut MavlinkVehicle,
-    vehicle: &mut SimVehicle,
-    peers: &mut HashMap<LinkId, Peer>,
-    udp_links: &mut HashMap<(usize, SocketAddr), LinkId>,
-    new_link: &mut impl FnMut() -> LinkId,
-    trusted_sockets: &std::collections::HashSet<usize>,
-) -> Vec<Frame> {
-    match msg {
-        Inbound::Datagram { socket, from, data } => {
-            let frames = split_datagram(&data);
-            let link = match udp_links.get(&(socket, from)) {
-                Some(link) => *link,
-                // A new peer needs a valid frame, and there is room for only so many: a flood of
-                // garbage or of spoofed sources cannot grow the peer table.
-                None if frames.is_empty() || udp_links.len() >= MAX_UDP_PEERS => return Vec::new(),
-                None => {
-                    let link = new_link();
-                    udp_links.insert((socket, from), link);
-                    let last = Instant::now();
-                    peers.insert(
-                        link,
-                        Peer::Udp {
-                            socket,
-                            addr: from,
-                            fixed: false,
-                            last,
-                        },
-                    );
-                    core.add_link_with(
-                        link,
-                        LinkInfo {
-                            loopback: from.ip().is_loopback(),
-                            trusted: trusted_sockets.contains(&socket),
-                        },
-                    );
-                    link
-                }
-            };
-            if let Some(Peer::Udp { last, .. }) = peers.get_mut(&link) {
-                *last = Instant::now();
-            }
-            for frame in &frames {
-                core.handle(link, frame, vehicle);
-            }
-            frames
-        }
-        Inbound::TcpOpen { link, writer, info } => {
-            peers.insert(link, Peer::Tcp { writer });
-            core.add_link_with(link, info);
-            Vec::new()
-        }
-        Inbound::TcpData { link, frames } => {
-            for frame in &frames {
-                core.handle(link, frame, vehicle);
-            }
-            frames
-        }
-        Inbound::TcpClosed { link } => {
-            peers.remove(&link);
-            core.remove_link(link);
-            Vec::new()
-        }
-    }
-}
-
-/// Largest datagram the vehicle sends: frames to one UDP peer are packed up to this size
-/// (every client here reads several frames from one datagram), keeping syscalls few.
-const DATAGRAM_MAX: usize = 1200;
-
-fn flush(
-    core: &mut MavlinkVehicle,
-    peers: &HashMap<LinkId, Peer>,
-    sockets: &[Arc<UdpSocket>],
-    recorder: &mut Option<Recorder>,
-    now: SimTime,
-) {
-    let mut pending: Vec<(LinkId, Vec<u8>)> = Vec::new();
-    for out in core.take_outgoing() {
-        if let Some(r) = recorder.as_mut() {
-            r.frame(&out.bytes, now);
-        }
-        // Only onto the link's last datagram: frames leave in the order they were made (a
-        // signed frame that overtook an older one would be refused as a replay).
-        match pending.iter_mut().rev().find(|(l, _)| *l == out.link) {
-            Some((_, b)) if b.len() + out.bytes.len() <= DATAGRAM_MAX => {
-                b.extend_from_slice(&out.bytes)
-            }
-            _ => pending.push((out.link, out.bytes)),
-        }
-    }
-    for (link, bytes) in pending {
-        match peers.get(&link) {
-            Some(Peer::Udp { socket, addr, .. }) => {
-                // Non-blocking: a full socket buffer drops the datagram, never stalls the loop.
-                let _ = sockets[*socket].try_send_to(&bytes, *addr);
-            }
-            Some(Peer::Tcp { writer }) => {
-                // A full queue (a client that does not read) drops, never stalls the loop.
-                let _ = writer.try_send(bytes);
-            }
-            None => {}
-        }
-    }
-}
-
-fn spawn_udp_reader(index: usize, socket: Arc<UdpSocket>, tx: mpsc::Sender<Inbound>) {
-    tokio::spawn(async move {
-        let mut buf = vec![0u8; 65_536];
-        loop {
-            match socket.recv_from(&mut buf).await {
-                Ok((n, from)) => {
-                    let msg = Inbound::Datagram {
-                        socket: index,
-                        from,
-                        data: buf[..n].to_vec(),
-                    };
-                    if tx.send(msg).await.is_err() {
-                        return;
-                    }
-                }
-                // ICMP port unreachable from a peer that went away: keep listening.
-                Err(_) => tokio::time::sleep(Duration::from_millis(1)).await,
-            }
-        }
-    });
-}
-
-fn spawn_tcp_client(
-    link: LinkId,
-    info: LinkInfo,
-    stream: tokio::net::TcpStream,
-    tx: mpsc::Sender<Inbound>,
-    open: Arc<std::sync::atomic::AtomicU64>,
-) {
-    open.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let (mut reader, mut writer) = stream.into_split();
-    let (out_tx, mut out_rx) = mpsc::channel::<Vec<u8>>(CHANNEL);
-    tokio::spawn(async move {
-        while let Some(mut bytes) = out_rx.recv().await {
-            // Whatever else is queued goes in the same write.
-            while let Ok(more) = out_rx.try_recv() {
-                bytes.extend_from_slice(&more);
-            }
-            if writer.write_all(&bytes).await.is_err() {
-                break;
-            }
-        }
-    });
-    tokio::spawn(async move {
-        if tx
-            .send(Inbound::TcpOpen {
-                link,
-                writer: out_tx,
-                info,
-            })
-            .await
-            .is_err()
-        {
+    /// 4. Waits for the next step, a frame (handled at once) or a stop.
+    async fn wait(&mut self, rx: &mut mpsc::Receiver<Inbound>, pacer: &Pacer, stop: &Stop) {
+        let Some(step) = pacer.wait(self.vehicle.config().sim.step_us) else {
+            tokio::task::yield_now().await;
             return;
-        }
-        let mut splitter = FrameSplitter::default();
-        let mut buf = vec![0u8; 4096];
-        loop {
-            match reader.read(&mut buf).await {
-                Ok(0) | Err(_) => break,
-                Ok(n) => {
-                    let frames = splitter.push(&buf[..n]);
-                    if frames.is_empty() {
-                        continue;
-                    }
-                    if tx.send(Inbound::TcpData { link, frames }).await.is_err() {
-                        return;
-                    }
+        };
+        tokio::select! {
+            msg = rx.recv() => {
+                if let Some(msg) = msg {
+                    self.inbound(msg);
                 }
             }
+            _ = tokio::time::sleep(step) => {}
+            _ = stop.notify.notified() => {}
         }
-        let _ = tx.send(Inbound::TcpClosed { link }).await;
-        open.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
-    });
+    }
+
+    /// A clean end: the operator hears why, the record is closed and its debrief written.
+    async fn finish(mut self, end: EndReason) {
+        if self.recorder.is_some() {
+            let text = match end {
+                EndReason::SessionOver => "Training session over: writing the debrief",
+                _ => "Session recorded: writing the debrief",
+            };
+            self.vehicle.autopilot_mut().notify(Severity::Notice, text);
+        }
+        self.core.poll(&mut self.vehicle);
+        self.flush();
+        if let Some(r) = self.recorder.take() {
+            let dir = r.dir().to_path_buf();
+            match r.finish(&self.vehicle, end) {
+                Ok(page) => tracing::info!(
+                    "session recorded in {}: debrief {}",
+                    dir.display(),
+                    page.display()
+                ),
+                Err(e) => tracing::error!("{}: debrief not written: {e}", dir.display()),
+            }
+        }
+        // The TCP writers are tasks of this runtime: give them a moment to send the last frames.
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
 }

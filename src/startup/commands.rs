@@ -1,0 +1,175 @@
+//! The other subcommands' work, apart from what they print: a scenario flown into a folder, a
+//! sweep planned, a parameter set checked or tabulated.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use crate::builtin::Shipped;
+use crate::params::{ParamError, ParamSet, VehicleConfig};
+use crate::sim::FlightLog;
+use crate::sim::scenario::{Scenario, Summary};
+use crate::sweep;
+
+/// `scenario NAME --out DIR`: ready to fly, DIR/flight.csv open with its header written.
+pub struct ScenarioFlight {
+    scenario: Scenario,
+    params: ParamSet,
+    log: FlightLog<BufWriter<File>>,
+    /// The log's path.
+    pub csv: PathBuf,
+}
+
+impl ScenarioFlight {
+    /// `extra`: overlays after the scenario's own parameter files.
+    pub fn prepare(
+        name: &str,
+        out: &Path,
+        extra: &[PathBuf],
+    ) -> Result<Self, Box<dyn std::error::Error>> {
+        let file = Shipped::Scenario.find(name)?;
+        let scenario = Scenario::load(&file)?;
+        let params = scenario.param_set(extra)?;
+        std::fs::create_dir_all(out)
+            .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+        let csv = out.join("flight.csv");
+        let writer = BufWriter::new(
+            File::create(&csv).map_err(|e| format!("{}: cannot create: {e}", csv.display()))?,
+        );
+        Ok(ScenarioFlight {
+            scenario,
+            params,
+            log: FlightLog::new(writer)?,
+            csv,
+        })
+    }
+
+    /// Flies it headless and closes the log.
+    pub fn fly(mut self) -> Result<Summary, Box<dyn std::error::Error>> {
+        let summary = crate::sim::scenario::run(&self.scenario, &self.params, Some(&mut self.log))?;
+        self.log.finish()?;
+        Ok(summary)
+    }
+}
+
+/// `sweep`'s options as given.
+#[derive(Clone, Debug, Default)]
+pub struct SweepArgs {
+    /// A shipped scenario's name or a file.
+    pub scenario: String,
+    pub runs: Option<u64>,
+    pub seed: Option<u64>,
+    pub vary: Vec<String>,
+    pub threads: Option<usize>,
+    pub shard: Option<sweep::Shard>,
+    /// `--params` overlays.
+    pub params: Vec<PathBuf>,
+}
+
+/// The sweep to fly and on how many threads (default: every core), refused before anything
+/// flies.
+pub fn plan_sweep(args: &SweepArgs) -> Result<(sweep::Plan, usize), String> {
+    let file = Shipped::Scenario.find(&args.scenario)?;
+    let plan = sweep::Plan::new(
+        &args.scenario,
+        &file,
+        &args.params,
+        args.runs,
+        args.seed,
+        &args.vary,
+        args.shard,
+    )?;
+    let threads = match args.threads {
+        Some(0) => return Err("--threads 0: needs at least one thread".into()),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    Ok((plan, threads))
+}
+
+/// Parameter files (base first) read and checked as a vehicle would be.
+pub fn checked_params<P: AsRef<Path>>(files: &[P]) -> Result<ParamSet, ParamError> {
+    let set = ParamSet::load(files)?;
+    VehicleConfig::from_params(&set)?;
+    Ok(set)
+}
+
+/// `params`: the table of the set that `base` and `overlays` make; as Markdown, in the base
+/// file's sections with its comments.
+pub fn params_table(
+    base: &Path,
+    overlays: &[PathBuf],
+    markdown: bool,
+) -> Result<String, ParamError> {
+    let mut files = vec![base.to_path_buf()];
+    files.extend(overlays.iter().cloned());
+    let set = checked_params(&files)?;
+    Ok(if markdown {
+        let text = crate::builtin::read(base).unwrap_or_default();
+        crate::params::markdown_table(&set, &text)
+    } else {
+        set.render_table()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_is_refused_before_it_flies() {
+        let args = SweepArgs {
+            scenario: "no-such".into(),
+            ..Default::default()
+        };
+        assert!(plan_sweep(&args).unwrap_err().contains("shipped scenario"));
+        let zero = SweepArgs {
+            scenario: "paper-wind".into(),
+            runs: Some(3),
+            threads: Some(0),
+            ..Default::default()
+        };
+        assert_eq!(
+            plan_sweep(&zero).unwrap_err(),
+            "--threads 0: needs at least one thread"
+        );
+        let two = SweepArgs {
+            threads: Some(2),
+            ..zero
+        };
+        let (plan, threads) = plan_sweep(&two).unwrap();
+        assert_eq!((plan.runs, threads), (vec![0, 1, 2], 2));
+    }
+
+    #[test]
+    fn a_parameter_set_is_checked_as_a_vehicle() {
+        let dir = tempfile::tempdir().unwrap();
+        // In range, so the file reads; but a system id is a whole number, as the vehicle checks.
+        let overlay = dir.path().join("half.toml");
+        std::fs::write(&overlay, "[vehicle]\nsysid = 1.5\n").unwrap();
+        let base = PathBuf::from(crate::builtin::DEFAULT_PARAMS);
+        let both = [base.clone(), overlay.clone()];
+        assert!(ParamSet::load(&both).is_ok());
+        let bad = checked_params(&both).unwrap_err().to_string();
+        assert!(
+            bad.contains("vehicle.sysid") && bad.contains("must be a whole number"),
+            "{bad}"
+        );
+        assert_eq!(
+            params_table(&base, &[overlay], false)
+                .unwrap_err()
+                .to_string(),
+            bad
+        );
+        let text = params_table(&base, &[], false).unwrap();
+        assert!(
+            text.starts_with("NAME") && text.contains("SIM_SPEEDUP"),
+            "{text}"
+        );
+        let markdown = params_table(&base, &[], true).unwrap();
+        assert!(
+            markdown.contains("| `sim.speedup` | `SIM_SPEEDUP` | 1 |"),
+            "{markdown}"
+        );
+    }
+}
