@@ -105,34 +105,7 @@ enum Command {
     },
     /// Fly a scenario many times headless with parameters drawn at random, on every core;
     /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg and impacts.svg.
-    Sweep {
-        /// A shipped scenario by name (`paper-wind`) or a scenario file (TOML).
-        #[arg(value_name = "NAME|FILE")]
-        scenario: String,
-        /// Number of runs (default: the scenario's [sweep] runs, else 100).
-        #[arg(long)]
-        runs: Option<u64>,
-        /// Sweep seed: run i's draws and SIM_SEED come from (seed, i) alone (default: the
-        /// scenario's [sweep] seed, else 1).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// NAME=DIST, repeatable: NAME a MAVLink name (MAVLink units) or file key, DIST
-        /// uniform:A:B, normal:MEAN:SD or values:A,B,C (run i takes values[i mod len]).
-        #[arg(long = "vary", value_name = "NAME=DIST")]
-        vary: Vec<String>,
-        /// Worker threads (default: every core).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Fly only the runs with i mod K = I (a cluster array job); join with sweep-merge.
-        #[arg(long, value_name = "I/K")]
-        shard: Option<firedrone_sitl::sweep::Shard>,
-        /// Output folder (created if missing).
-        #[arg(long, default_value = "out/sweep")]
-        out: PathBuf,
-        /// Extra parameter overlays applied after the scenario's own (repeatable).
-        #[arg(long = "params")]
-        params: Vec<PathBuf>,
-    },
+    Sweep(SweepCli),
     /// Join the folders of a sharded sweep (`sweep --shard I/K`) into the files one machine
     /// would have written.
     SweepMerge {
@@ -166,6 +139,53 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
+}
+
+// `sweep`'s arguments (no doc comment: the variant's is the help text).
+#[derive(clap::Args)]
+struct SweepCli {
+    /// A shipped scenario by name (`paper-wind`) or a scenario file (TOML).
+    #[arg(value_name = "NAME|FILE")]
+    scenario: String,
+    /// Number of runs (default: the scenario's [sweep] runs, else 100).
+    #[arg(long)]
+    runs: Option<u64>,
+    /// Sweep seed: run i's draws and SIM_SEED come from (seed, i) alone (default: the
+    /// scenario's [sweep] seed, else 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// NAME=DIST, repeatable: NAME a MAVLink name (MAVLink units) or file key, DIST
+    /// uniform:A:B, normal:MEAN:SD or values:A,B,C (run i takes values[i mod len]).
+    #[arg(long = "vary", value_name = "NAME=DIST")]
+    vary: Vec<String>,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Fly only the runs with i mod K = I (a cluster array job); join with sweep-merge.
+    #[arg(long, value_name = "I/K")]
+    shard: Option<firedrone_sitl::sweep::Shard>,
+    /// Output folder (created if missing).
+    #[arg(long, default_value = "out/sweep")]
+    out: PathBuf,
+    /// Extra parameter overlays applied after the scenario's own (repeatable).
+    #[arg(long = "params")]
+    params: Vec<PathBuf>,
+}
+
+impl SweepCli {
+    /// The library's arguments, and the output folder.
+    fn split(self) -> (SweepArgs, PathBuf) {
+        let args = SweepArgs {
+            scenario: self.scenario,
+            runs: self.runs,
+            seed: self.seed,
+            vary: self.vary,
+            threads: self.threads,
+            shard: self.shard,
+            params: self.params,
+        };
+        (args, self.out)
+    }
 }
 
 impl From<RunArgs> for VehicleArgs {
@@ -203,27 +223,10 @@ fn main() -> ExitCode {
             out,
             params,
         }) => scenario(&name, &out, &params),
-        Some(Command::Sweep {
-            scenario,
-            runs,
-            seed,
-            vary,
-            threads,
-            shard,
-            out,
-            params,
-        }) => sweep(
-            &SweepArgs {
-                scenario,
-                runs,
-                seed,
-                vary,
-                threads,
-                shard,
-                params,
-            },
-            &out,
-        ),
+        Some(Command::Sweep(cli)) => {
+            let (args, out) = cli.split();
+            sweep(&args, &out)
+        }
         Some(Command::SweepMerge { dirs, out }) => sweep_merge(&dirs, &out),
         Some(Command::CheckParams { files }) => check_params(&files),
         Some(Command::Debrief { dir }) => debrief(&dir),
