@@ -172,7 +172,7 @@ fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
         .unwrap();
     assert!(wind[0].t_s < reached, "the wind rose before the shot");
     // The timeline in order: mode, arming, take-off, launcher, fire, LAND, landing, disarm.
-    let kinds: Vec<&str> = d.timeline.iter().map(|e| e.kind.as_str()).collect();
+    let kinds: Vec<&str> = d.timeline.iter().map(|e| e.kind.word()).collect();
     for k in [
         "mode",
         "armed",

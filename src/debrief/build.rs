@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 
 use super::model::*;
+use crate::vocab::EndReason;
 
 /// What `build` needs besides the journal.
 pub struct Sources {
@@ -42,7 +43,7 @@ pub fn build(lines: &[JournalLine], sources: Sources) -> Debrief {
                 last_t = last_t.max(v.t_s);
                 violations.push(v.clone())
             }
-            JournalLine::End { t_s, reason } => end = Some((*t_s, reason.clone())),
+            JournalLine::End { t_s, reason } => end = Some((*t_s, *reason)),
         }
     }
     let start = start.unwrap_or_else(|| JournalStart {
@@ -89,7 +90,7 @@ pub fn build(lines: &[JournalLine], sources: Sources) -> Debrief {
             task: start.task,
             site: start.site,
             params_changed: start.params_changed,
-            end: end.map_or_else(|| "incomplete".into(), |(_, r)| r),
+            end: end.map_or(EndReason::Incomplete, |(_, r)| r),
             sources: sources.files,
         },
         score,
@@ -155,6 +156,7 @@ pub fn clock(t_s: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vocab::ShotResult;
 
     fn task() -> TaskInfo {
         TaskInfo {
@@ -218,7 +220,7 @@ mod tests {
         let shot = JournalLine::Shot(Shot {
             round: 1,
             t_s: 50.0,
-            result: "hit_wall".into(),
+            result: ShotResult::HitWall,
             miss_m: Some(0.8),
             impact_right_m: Some(0.8),
             impact_up_m: Some(0.0),
@@ -234,7 +236,7 @@ mod tests {
             violation(50.0, "missed_shot", 40.0),
             JournalLine::End {
                 t_s: 90.0,
-                reason: "session_over".into(),
+                reason: EndReason::SessionOver,
             },
         ];
         let d = build(&lines, no_sources());

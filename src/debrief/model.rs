@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::vocab::{EndReason, EventKind, ShotResult, TimelineKind};
+
 /// The `schema` value of every debrief.json this version writes.
 pub const SCHEMA: &str = "firedrone-sitl/debrief/1";
 
@@ -79,7 +81,7 @@ pub struct SessionInfo {
     pub params_changed: Vec<ParamChange>,
     /// Why the record ends: `signal`, `session_over`, `shutdown`, `reboot`, or `incomplete`
     /// (the process was killed; the debrief was rebuilt from what was on disk).
-    pub end: String,
+    pub end: EndReason,
     /// What the debrief was built from (`session.jsonl`, `flight.csv`, `flight.tlog`).
     pub sources: Vec<String>,
 }
@@ -109,7 +111,7 @@ pub struct Shot {
     /// Simulated seconds from the start.
     pub t_s: f64,
     /// The scorer's word: through_window, hit_wall, short, missed; `not_scored` without a site.
-    pub result: String,
+    pub result: ShotResult,
     /// Distance from the window's centre in the wall's plane, m (None when it never reached it).
     pub miss_m: Option<f64>,
     /// Where it met the wall, from the window's centre as seen from the launch point:
@@ -123,20 +125,11 @@ pub struct Shot {
     pub from_launch_point_m: Option<f64>,
 }
 
-/// What `kind` an event is.
-pub mod event_kind {
-    /// Scheduled in the training file.
-    pub const INSTRUCTOR: &str = "instructor";
-    /// A SIM_* PARAM_SET (or a failure injected) from a GCS during the session.
-    pub const INSTRUCTOR_LIVE: &str = "instructor_live";
-    pub const FAILSAFE: &str = "failsafe";
-}
-
 /// An instructor event or a failsafe.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EventEntry {
     pub t_s: f64,
-    pub kind: String,
+    pub kind: EventKind,
     pub text: String,
     /// Parameters set by the event (MAVLink names and units); empty for failsafes.
     #[serde(default)]
@@ -152,25 +145,11 @@ pub struct Violation {
     pub penalty: f64,
 }
 
-/// What `kind` a timeline entry is.
-pub mod timeline_kind {
-    pub const MODE: &str = "mode";
-    pub const ARMED: &str = "armed";
-    pub const DISARMED: &str = "disarmed";
-    pub const AIRBORNE: &str = "airborne";
-    pub const LANDED: &str = "landed";
-    pub const LAUNCHER_ARMED: &str = "launcher_armed";
-    pub const LAUNCHER_SAFE: &str = "launcher_safe";
-    pub const FIRE: &str = "fire";
-    pub const FIRE_REFUSED: &str = "fire_refused";
-    pub const CRASH: &str = "crash";
-}
-
 /// Mode changes, arming, launcher arming, fire commands.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimelineEntry {
     pub t_s: f64,
-    pub kind: String,
+    pub kind: TimelineKind,
     pub text: String,
 }
 
@@ -222,6 +201,6 @@ pub enum JournalLine {
     /// The clean end: simulated seconds and why.
     End {
         t_s: f64,
-        reason: String,
+        reason: EndReason,
     },
 }

@@ -4,6 +4,10 @@
 
 use nalgebra::Vector3;
 
+/// Where the rocket went: a word of the house's vocabulary (the debrief and the sweeps score
+/// with it), re-exported here for the physics' callers.
+pub use crate::vocab::Outcome;
+
 /// A vertical wall with a rectangular window, in NED.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Facade {
@@ -32,18 +36,6 @@ pub struct Shot {
     /// The wind the rocket flies through (held over its short flight), NED m/s: drag acts on
     /// the velocity relative to the air.
     pub wind: Vector3<f64>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Outcome {
-    /// Went through the window.
-    ThroughWindow,
-    /// Hit the wall beside the window.
-    HitWall,
-    /// Came down before reaching the wall.
-    HitGround,
-    /// Flew away from the wall, or too long.
-    Missed,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -24,6 +24,9 @@ use crate::frames::{paper_from_ned, paper_yaw_from_ned_heading};
 use crate::params::ParamSet;
 use crate::sim::{FlightLog, LOG_INTERVAL_US, LogRow, LoggedTarget, SimTime, SimVehicle};
 use crate::training::{Session, TrainingTask};
+/// Why a recorded session ended: a word of the house's vocabulary (the journal's end line and
+/// debrief.json say it), re-exported for the loop that ends a session.
+pub use crate::vocab::EndReason;
 
 pub const TLOG: &str = "flight.tlog";
 pub const CSV: &str = "flight.csv";
@@ -42,30 +45,6 @@ pub enum TlogClock {
     /// The session's wall-clock start plus the simulated time since then: a replay runs at
     /// simulated pace, and the stamps agree with flight.csv and the debrief at any speedup.
     Simulated,
-}
-
-/// Why a recorded session ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EndReason {
-    /// Ctrl-C or SIGTERM.
-    Signal,
-    /// The training session is over (the vehicle flew, landed and disarmed).
-    SessionOver,
-    /// PREFLIGHT_REBOOT_SHUTDOWN: shut down.
-    Shutdown,
-    /// PREFLIGHT_REBOOT_SHUTDOWN: reboot (a recorded session ends with the vehicle's power).
-    Reboot,
-}
-
-impl EndReason {
-    pub fn word(self) -> &'static str {
-        match self {
-            EndReason::Signal => "signal",
-            EndReason::SessionOver => "session_over",
-            EndReason::Shutdown => "shutdown",
-            EndReason::Reboot => "reboot",
-        }
-    }
 }
 
 fn unix_now_us() -> u64 {
@@ -345,7 +324,7 @@ impl Recorder {
     /// Closes the session: the end line, every file flushed, then the debrief built from the
     /// files. Returns the debrief's path.
     pub fn finish(mut self, vehicle: &SimVehicle, reason: EndReason) -> Result<PathBuf, String> {
-        let end = self.session.end(vehicle, reason.word());
+        let end = self.session.end(vehicle, reason);
         self.write_lines(&[end]);
         self.flush_now();
         if let Err(e) = self.csv.finish() {

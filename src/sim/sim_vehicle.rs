@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::world::World;
 use crate::control::Estimate;
-use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
+use crate::dynamics::{BodyState, Facade, Impact, Rocket, fly, separate};
 use crate::faults::{InjectedFaults, SensorFault};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
 use crate::time::SimTime;
@@ -16,6 +16,7 @@ use crate::vehicle::{
     Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, MotorTest, Refusal,
     Severity, Sticks, TestThrottle,
 };
+use crate::vocab::ShotText;
 
 /// Air density for the battery's induced-power estimate, kg/m³.
 const AIR_DENSITY: f64 = 1.225;
@@ -348,29 +349,24 @@ impl SimVehicle {
             .fire()
             .map_err(|e| Refusal(format!("Fire: {e}")))?;
         let loaded = self.autopilot.launcher().loaded();
-        self.autopilot.notify(
-            Severity::Notice,
-            format!("Rocket {round} fired, {loaded} left"),
-        );
+        let fired_text = ShotText::Fired {
+            round,
+            loaded: Some(loaded),
+        };
+        self.autopilot
+            .notify(Severity::Notice, fired_text.sentence());
         if let Some(facade) = self.facade {
             let impact = fly(&shot, &facade);
-            let text = match (impact.outcome, impact.miss_distance) {
-                (Outcome::ThroughWindow, Some(m)) => {
-                    format!("Rocket {round}: through the window, {m:.2} m from centre")
-                }
-                (Outcome::HitWall, Some(m)) => {
-                    format!("Rocket {round}: hit the wall {m:.2} m from window centre")
-                }
-                (Outcome::HitGround, _) => format!("Rocket {round}: fell short (ground)"),
-                _ => format!("Rocket {round}: missed the building"),
+            let result = ShotText::Result {
+                round,
+                outcome: impact.outcome,
+                miss_m: impact.miss_distance,
             };
-            self.autopilot.notify(Severity::Notice, text);
+            self.autopilot.notify(Severity::Notice, result.sentence());
             self.last_impact = Some(impact);
         } else {
-            self.autopilot.notify(
-                Severity::Info,
-                "No target facade defined: impact not scored",
-            );
+            self.autopilot
+                .notify(Severity::Info, ShotText::NotScored.sentence());
         }
         Ok(FiredRound {
             round,

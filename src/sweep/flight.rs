@@ -4,7 +4,7 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 
-use crate::dynamics::{Facade, Outcome};
+use crate::dynamics::Facade;
 use crate::params::{ParamSet, index_of, resolve};
 use crate::sim::FlightLog;
 use crate::sim::scenario::{Scenario, Summary, run};
@@ -151,12 +151,7 @@ impl Prepared {
         let Some(l) = &summary.launch else {
             return;
         };
-        row.result = match l.impact.outcome {
-            Outcome::ThroughWindow => RunResult::ThroughWindow,
-            Outcome::HitWall => RunResult::HitWall,
-            Outcome::HitGround => RunResult::Short,
-            Outcome::Missed => RunResult::Missed,
-        };
+        row.result = l.impact.outcome.into();
         row.miss_m = q_opt(l.impact.miss_distance);
         if let (Some(_), Some(f)) = (l.impact.miss_distance, self.facade) {
             let off = l.impact.point - f.window_centre;

@@ -26,8 +26,9 @@ mod plot;
 mod row;
 mod spec;
 mod summary;
-mod table;
 
+/// The scenario file's `[sweep]` table, plain data the scenario carries; checked here.
+pub use crate::sim::scenario::SweepTable;
 pub use draw::{draws, run_seed};
 pub use exec::fly_runs;
 pub use flight::Prepared;
@@ -37,4 +38,3 @@ pub use plan::{Plan, render};
 pub use row::{Row, RunResult, parse_csv, write_csv};
 pub use spec::{Dist, SweepSpec, Vary};
 pub use summary::{Stats, SweepSummary, wilson};
-pub use table::SweepTable;

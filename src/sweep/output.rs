@@ -10,12 +10,10 @@ use super::row::{Row, parse_csv, write_csv};
 use super::spec::Vary;
 use super::summary::SweepSummary;
 
-/// Writes `path` whole or not at all (a temporary file renamed over it), so that a shard cut
-/// off mid-write never leaves a runs.csv that looks finished.
+/// Writes `path` whole or not at all (`files::write_atomically`), so that a shard cut off
+/// mid-write never leaves a runs.csv that looks finished.
 fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
+    crate::files::write_atomically(path, text)
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
 

@@ -34,12 +34,11 @@ impl Plan {
         shard: Option<Shard>,
     ) -> Result<Self, String> {
         let scenario = Scenario::load(file).map_err(|e| e.to_string())?;
-        let spec = SweepSpec::build(
-            &scenario.sweep.clone().unwrap_or_default(),
-            runs,
-            seed,
-            vary,
-        )?;
+        let table = scenario.sweep.clone().unwrap_or_default();
+        // The table as written first, so that its errors name the file and the key.
+        SweepSpec::from_table(&table)
+            .map_err(|m| format!("{}: key `sweep`: {m}", file.display()))?;
+        let spec = SweepSpec::build(&table, runs, seed, vary)?;
         let base = scenario.param_set(extra).map_err(|e| e.to_string())?;
         let meta = SweepMeta::new(scenario_arg, &scenario, file, extra, &spec, shard)?;
         let runs = Shard::runs(shard, spec.runs);

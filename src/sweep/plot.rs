@@ -7,14 +7,7 @@ use plotters::prelude::*;
 use super::meta::WindowSize;
 use super::row::{Row, RunResult};
 use super::summary::{SweepSummary, wilson};
-
-const HIT: RGBColor = RGBColor(0x1b, 0x9e, 0x77);
-const WALL: RGBColor = RGBColor(0xd9, 0x5f, 0x02);
-const LINE: RGBColor = RGBColor(0x33, 0x55, 0x99);
-
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("plot: {e:?}")
-}
+use crate::svg_style::{LINE, face, plot_err as err, result_color};
 
 /// hit_rate.svg: the hit rate (through the window) against each varied parameter, binned,
 /// with 95 % Wilson intervals; one panel per parameter (one point for all runs if none).
@@ -57,7 +50,7 @@ pub fn hit_rate_svg(summary: &SweepSummary, title: &str) -> Result<String, Strin
         let height = 60 + 320 * panels.len() as u32;
         let root = SVGBackend::with_string(&mut svg, (820, height)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
-        let root = root.titled(title, ("sans-serif", 20)).map_err(err)?;
+        let root = root.titled(title, face(20)).map_err(err)?;
         let areas = root.split_evenly((panels.len(), 1));
         for (area, panel) in areas.iter().zip(&panels) {
             let xs = panel.points.iter().map(|p| p.0);
@@ -145,7 +138,7 @@ pub fn impacts_svg(
         let root = SVGBackend::with_string(&mut svg, (760, 760)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 18))
+            .caption(caption, face(18))
             .margin(16)
             .x_label_area_size(44)
             .y_label_area_size(56)
@@ -166,7 +159,8 @@ pub fn impacts_svg(
             .map_err(err)?
             .label(format!("window {w} m × {h} m"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-        for (result, color) in [(RunResult::ThroughWindow, HIT), (RunResult::HitWall, WALL)] {
+        for result in [RunResult::ThroughWindow, RunResult::HitWall] {
+            let color = result_color(result);
             chart
                 .draw_series(
                     points

@@ -11,43 +11,20 @@
 
 use std::fmt::Write as _;
 
-/// The scorer's word for a run, as lower snake case.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum RunResult {
-    ThroughWindow,
-    HitWall,
-    /// The rocket came down before the wall (the scorer's HitGround).
-    Short,
-    /// The rocket flew away from the wall, or for too long.
-    Missed,
-    /// No rocket left: the vehicle never got steady at the launch point, crashed, or could not
-    /// fly the drawn parameters.
-    NotFired,
-}
+/// A run's result: the scorer's word for its shot, or `not_fired` when no rocket left (the
+/// vehicle never got steady at the launch point, crashed, or could not fly the drawn
+/// parameters).
+pub use crate::vocab::ShotResult as RunResult;
 
-impl RunResult {
-    pub const ALL: [RunResult; 5] = [
-        RunResult::ThroughWindow,
-        RunResult::HitWall,
-        RunResult::Short,
-        RunResult::Missed,
-        RunResult::NotFired,
-    ];
-
-    pub fn word(self) -> &'static str {
-        match self {
-            RunResult::ThroughWindow => "through_window",
-            RunResult::HitWall => "hit_wall",
-            RunResult::Short => "short",
-            RunResult::Missed => "missed",
-            RunResult::NotFired => "not_fired",
-        }
-    }
-
-    pub fn from_word(word: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|r| r.word() == word)
-    }
-}
+/// The results a run can have, in the order the summary counts them (a sweep always has a
+/// site: no shot of it is `not_scored`).
+pub const RUN_RESULTS: [RunResult; 5] = [
+    RunResult::ThroughWindow,
+    RunResult::HitWall,
+    RunResult::Short,
+    RunResult::Missed,
+    RunResult::NotFired,
+];
 
 /// One run. Measured figures are rounded to 6 decimals (what runs.csv holds), so that rows
 /// read back from a file are equal to the rows that wrote it.
@@ -257,6 +234,7 @@ pub fn parse_csv(names: &[String], text: &str) -> Result<Vec<Row>, String> {
                 .map_err(|_| bad(format!("seed `{}` is not a seed", f[1])))?,
             values: (2..m).map(num).collect::<Result<_, _>>()?,
             result: RunResult::from_word(&f[m])
+                .filter(|r| RUN_RESULTS.contains(r))
                 .ok_or_else(|| bad(format!("result `{}` is not a result", f[m])))?,
             crashed: flag(m + 1)?,
             completed: flag(m + 2)?,

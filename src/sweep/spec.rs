@@ -16,7 +16,7 @@
 
 use crate::params::{PARAMS, ParamSet, VehicleConfig, index_of, linked, resolve};
 
-use super::table::SweepTable;
+use crate::sim::scenario::SweepTable;
 
 /// Runs when neither `--runs` nor `[sweep] runs` says.
 pub const DEFAULT_RUNS: u64 = 100;

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use super::meta::SweepMeta;
-use super::row::{Row, RunResult, fixed};
+use super::row::{RUN_RESULTS, Row, RunResult, fixed};
 use super::spec::{Dist, Vary};
 
 /// z of a two-sided 95 % interval.
@@ -150,7 +150,7 @@ impl SweepSummary {
     /// From rows sorted by run.
     pub fn of(vary: &[Vary], rows: &[Row]) -> Self {
         let count = |r: RunResult| rows.iter().filter(|row| row.result == r).count() as u64;
-        let counts: Vec<(RunResult, u64)> = RunResult::ALL.iter().map(|&r| (r, count(r))).collect();
+        let counts: Vec<(RunResult, u64)> = RUN_RESULTS.iter().map(|&r| (r, count(r))).collect();
         let misses: Vec<f64> = rows.iter().filter_map(|r| r.miss_m).collect();
         let by_parameter = vary
             .iter()

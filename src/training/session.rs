@@ -11,10 +11,9 @@ use nalgebra::Vector3;
 
 use super::task::{RuleKind, Schedule, TrainingTask, Trigger};
 use crate::debrief::{
-    EventEntry, JournalLine, JournalStart, ParamChange, Shot, TimelineEntry, VehicleInfo,
-    Violation, event_kind, timeline_kind,
+    EventEntry, JournalLine, JournalStart, ParamChange, Shot, TimelineEntry, VehicleInfo, Violation,
 };
-use crate::dynamics::{Facade, Impact, Outcome};
+use crate::dynamics::{Facade, Impact};
 use crate::faults::InjectedFaults;
 use crate::frames::ned_from_paper;
 use crate::params::{PARAMS, ParamSet};
@@ -22,22 +21,13 @@ use crate::sim::SimVehicle;
 use crate::sim::scenario::Point;
 use crate::time::SimTime;
 use crate::vehicle::{ActiveFailsafes, FlightMode};
+use crate::vocab::{EndReason, EventKind, Failsafe, ShotResult, TimelineKind};
 
 /// SIM_SHOVE_TIME returns to 0 by itself when a shove ends: that is not the instructor.
 const SHOVE_TIME: &str = "SIM_SHOVE_TIME";
 /// A vehicle that flew and has been disarmed this long has ended its flight wherever it is
 /// (disarmed in the air, fallen, wrecked: the land detector only judges an armed vehicle), s.
 const DISARMED_END_S: f64 = 5.0;
-
-/// The scorer's word for where a rocket went.
-pub fn outcome_word(outcome: Outcome) -> &'static str {
-    match outcome {
-        Outcome::ThroughWindow => "through_window",
-        Outcome::HitWall => "hit_wall",
-        Outcome::HitGround => "short",
-        Outcome::Missed => "missed",
-    }
-}
 
 /// The vehicle's state last time, to see what changed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -88,6 +78,11 @@ pub struct Session {
     /// A crash was noted in this arming (a wreck is then also disarmed by the crash check:
     /// one crash, not two).
     crashed: bool,
+}
+
+/// A timeline entry at `t_s`.
+fn timeline(out: &mut Vec<JournalLine>, t_s: f64, kind: TimelineKind, text: String) {
+    out.push(JournalLine::Timeline(TimelineEntry { t_s, kind, text }));
 }
 
 /// `point` in the local NED frame (the paper frame's origin is home).
@@ -165,10 +160,10 @@ impl Session {
     }
 
     /// The closing line.
-    pub fn end(&self, vehicle: &SimVehicle, reason: &str) -> JournalLine {
+    pub fn end(&self, vehicle: &SimVehicle, reason: EndReason) -> JournalLine {
         JournalLine::End {
             t_s: self.elapsed(vehicle.time()),
-            reason: reason.into(),
+            reason,
         }
     }
 
@@ -196,34 +191,48 @@ impl Session {
         let t = self.elapsed(v.time());
         let now = Seen::of(v);
         let was = self.seen;
-        let timeline = |out: &mut Vec<JournalLine>, kind: &str, text: String| {
-            out.push(JournalLine::Timeline(TimelineEntry {
-                t_s: t,
-                kind: kind.into(),
-                text,
-            }))
-        };
         let truth = v.world().plant().state().position;
         let from_launch_point = self.launch_point.map(|p| (truth - p).norm());
+        self.note_states(now, was, t, from_launch_point, out);
+        self.note_failsafes(now.failsafes, was.failsafes, t, out);
+        self.note_crash(now, was, t, out);
+        self.note_fire_attempts(v, t, out);
+        // The instructor, live: SIM_* changes from a GCS, and failures injected.
+        self.note_live_changes(v, t, out);
+        // The instructor, scheduled.
+        self.play_due_events(v, t, out);
+        self.note_time_limit(t, out);
+        self.seen = now;
+        self.note_end(now, t);
+    }
 
+    /// Mode, arming, take-off and landing, the launcher; the triggers they are.
+    fn note_states(
+        &mut self,
+        now: Seen,
+        was: Seen,
+        t: f64,
+        from_launch_point: Option<f64>,
+        out: &mut Vec<JournalLine>,
+    ) {
         if std::mem::take(&mut self.first) || now.mode != was.mode {
-            timeline(out, timeline_kind::MODE, now.mode.name().into());
+            timeline(out, t, TimelineKind::Mode, now.mode.name().into());
         }
         if now.armed != was.armed {
             let (kind, text) = if now.armed {
-                (timeline_kind::ARMED, "Armed")
+                (TimelineKind::Armed, "Armed")
             } else {
-                (timeline_kind::DISARMED, "Disarmed")
+                (TimelineKind::Disarmed, "Disarmed")
             };
-            timeline(out, kind, text.into());
+            timeline(out, t, kind, text.into());
         }
         if now.airborne != was.airborne {
             if now.airborne {
                 self.flown = true;
                 self.trigger(Trigger::Airborne, t);
-                timeline(out, timeline_kind::AIRBORNE, "Took off".into());
+                timeline(out, t, TimelineKind::Airborne, "Took off".into());
             } else {
-                timeline(out, timeline_kind::LANDED, "Landed".into());
+                timeline(out, t, TimelineKind::Landed, "Landed".into());
             }
         }
         if now.launcher_armed != was.launcher_armed {
@@ -233,7 +242,7 @@ impl Session {
                     Some(d) => format!("Launcher armed {d:.1} m from the launch point"),
                     None => "Launcher armed".into(),
                 };
-                timeline(out, timeline_kind::LAUNCHER_ARMED, text);
+                timeline(out, t, TimelineKind::LauncherArmed, text);
                 if let (Some(d), Some(task)) = (from_launch_point, &self.task)
                     && d > task.launch_point_radius_m
                 {
@@ -246,7 +255,7 @@ impl Session {
                     );
                 }
             } else {
-                timeline(out, timeline_kind::LAUNCHER_SAFE, "Launcher safe".into());
+                timeline(out, t, TimelineKind::LauncherSafe, "Launcher safe".into());
             }
         }
         if let Some(d) = from_launch_point
@@ -255,59 +264,62 @@ impl Session {
         {
             self.trigger(Trigger::AtLaunchPoint, t);
         }
+    }
 
-        // Failsafes: each one as it starts (a fence breach is its own rule).
-        let (fs, fs_was) = (now.failsafes, was.failsafes);
-        for (on, was_on, text, rule, broken) in [
-            (
-                fs.gcs,
-                fs_was.gcs,
-                "GCS failsafe",
-                RuleKind::Failsafe,
-                "GCS failsafe",
-            ),
+    /// Each failsafe as it starts (a fence breach is its own rule).
+    fn note_failsafes(
+        &self,
+        fs: ActiveFailsafes,
+        fs_was: ActiveFailsafes,
+        t: f64,
+        out: &mut Vec<JournalLine>,
+    ) {
+        for (on, was_on, failsafe, rule) in [
+            (fs.gcs, fs_was.gcs, Failsafe::Gcs, RuleKind::Failsafe),
             (
                 fs.battery,
                 fs_was.battery,
-                "Battery failsafe",
+                Failsafe::Battery,
                 RuleKind::Failsafe,
-                "Battery failsafe",
             ),
-            (
-                fs.ekf,
-                fs_was.ekf,
-                "EKF failsafe",
-                RuleKind::Failsafe,
-                "EKF failsafe",
-            ),
+            (fs.ekf, fs_was.ekf, Failsafe::Ekf, RuleKind::Failsafe),
             (
                 fs.fence,
                 fs_was.fence,
-                "Fence breached",
+                Failsafe::Fence,
                 RuleKind::FenceBreach,
-                "fence breached",
             ),
         ] {
             if on && !was_on {
                 out.push(JournalLine::Event(EventEntry {
                     t_s: t,
-                    kind: event_kind::FAILSAFE.into(),
-                    text: text.into(),
+                    kind: EventKind::Failsafe,
+                    text: failsafe.text().into(),
                     set: BTreeMap::new(),
                 }));
+                let broken = match failsafe {
+                    Failsafe::Fence => "fence breached",
+                    other => other.text(),
+                };
                 self.violate(out, t, rule, broken.into());
             }
         }
+    }
+
+    /// A crash, once an arming: the crash check's disarm or the vehicle down on its side.
+    fn note_crash(&mut self, now: Seen, was: Seen, t: f64, out: &mut Vec<JournalLine>) {
         if now.armed && !was.armed {
             self.crashed = false;
         }
         let crash = now.crash_disarms > was.crash_disarms || (now.wrecked && !was.wrecked);
         if crash && !std::mem::replace(&mut self.crashed, true) {
-            timeline(out, timeline_kind::CRASH, "Crashed".into());
+            timeline(out, t, TimelineKind::Crash, "Crashed".into());
             self.violate(out, t, RuleKind::Crash, "the vehicle crashed".into());
         }
+    }
 
-        // Fire commands and shots.
+    /// The fire commands since the last look (`SimVehicle::fire_journal`): shots and refusals.
+    fn note_fire_attempts(&mut self, v: &SimVehicle, t: f64, out: &mut Vec<JournalLine>) {
         let attempts: Vec<_> = v
             .fire_journal()
             .filter(|a| a.seq > self.fire_seq)
@@ -320,7 +332,8 @@ impl Session {
             let lost = first.seq - self.fire_seq - 1;
             timeline(
                 out,
-                timeline_kind::FIRE_REFUSED,
+                t,
+                TimelineKind::FireRefused,
                 format!("{lost} more fire commands within 10 ms, not recorded one by one"),
             );
         }
@@ -338,12 +351,9 @@ impl Session {
                         round.tilt,
                         round.position,
                     );
-                    out.push(JournalLine::Timeline(TimelineEntry {
-                        t_s: at,
-                        kind: timeline_kind::FIRE.into(),
-                        text: format!("Rocket {} fired: {}", round.round, shot.result),
-                    }));
-                    if self.facade.is_some() && shot.result != "through_window" {
+                    let text = format!("Rocket {} fired: {}", round.round, shot.result);
+                    timeline(out, at, TimelineKind::Fire, text);
+                    if self.facade.is_some() && shot.result != ShotResult::ThroughWindow {
                         let miss = shot
                             .miss_m
                             .map_or(String::new(), |m| format!(", {m:.2} m from the centre"));
@@ -357,22 +367,15 @@ impl Session {
                     out.push(JournalLine::Shot(shot));
                 }
                 Err(reason) => {
-                    out.push(JournalLine::Timeline(TimelineEntry {
-                        t_s: at,
-                        kind: timeline_kind::FIRE_REFUSED.into(),
-                        text: reason.clone(),
-                    }));
+                    timeline(out, at, TimelineKind::FireRefused, reason.clone());
                     self.violate(out, at, RuleKind::FireRefused, reason);
                 }
             }
         }
+    }
 
-        // The instructor, live: SIM_* changes from a GCS, and failures injected.
-        self.note_live_changes(v, t, out);
-
-        // The instructor, scheduled.
-        self.play_due_events(v, t, out);
-
+    /// Still flying at the time limit: once.
+    fn note_time_limit(&mut self, t: f64, out: &mut Vec<JournalLine>) {
         if let Some(task) = &self.task
             && !self.time_limit_passed
             && t > task.time_limit_s
@@ -386,7 +389,11 @@ impl Session {
                 format!("still flying at the time limit ({limit} s)"),
             );
         }
-        self.seen = now;
+    }
+
+    /// The session is over once the vehicle has flown and is disarmed, landed or for
+    /// `DISARMED_END_S` wherever it is.
+    fn note_end(&mut self, now: Seen, t: f64) {
         if !self.flown || now.armed {
             self.disarmed_since = None;
         } else {
@@ -419,9 +426,7 @@ impl Session {
         Shot {
             round,
             t_s,
-            result: impact
-                .map_or("not_scored", |i| outcome_word(i.outcome))
-                .into(),
+            result: impact.map_or(ShotResult::NotScored, |i| i.outcome.into()),
             miss_m: impact.and_then(|i| i.miss_distance),
             impact_right_m: on_wall.map(|w| w.0),
             impact_up_m: on_wall.map(|w| w.1),
@@ -449,7 +454,7 @@ impl Session {
             let shown = value * def.mav_scale;
             out.push(JournalLine::Event(EventEntry {
                 t_s: t,
-                kind: event_kind::INSTRUCTOR_LIVE.into(),
+                kind: EventKind::InstructorLive,
                 text: format!("{} = {}", def.mav_name, crate::params::format_number(shown)),
                 set: BTreeMap::from([(def.mav_name.to_string(), shown)]),
             }));
@@ -459,7 +464,7 @@ impl Session {
             self.faults = faults;
             out.push(JournalLine::Event(EventEntry {
                 t_s: t,
-                kind: event_kind::INSTRUCTOR_LIVE.into(),
+                kind: EventKind::InstructorLive,
                 text: format!("failures injected: {}", faults.describe()),
                 set: BTreeMap::new(),
             }));
@@ -519,7 +524,7 @@ impl Session {
             }
             out.push(JournalLine::Event(EventEntry {
                 t_s: t,
-                kind: event_kind::INSTRUCTOR.into(),
+                kind: EventKind::Instructor,
                 text,
                 set: e.named.iter().cloned().collect(),
             }));
