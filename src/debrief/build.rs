@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use super::model::*;
-use crate::vocab::EndReason;
+use crate::vocab::{EndReason, RuleKind};
 
 /// What `build` needs besides the journal.
 pub struct Sources {
@@ -64,8 +64,13 @@ pub fn build(lines: &[JournalLine], sources: Sources) -> Debrief {
     };
     if let Some(task) = &start.task
         && shots.is_empty()
-        && let Some(rule) = task.rules.iter().find(|r| r.rule == "not_fired")
-        && !violations.iter().any(|v| v.rule == "not_fired")
+        && let Some(rule) = task
+            .rules
+            .iter()
+            .find(|r| r.rule == RuleKind::NotFired.word())
+        && !violations
+            .iter()
+            .any(|v| v.rule == RuleKind::NotFired.word())
     {
         violations.push(Violation {
             t_s: duration_s,

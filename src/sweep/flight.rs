@@ -10,7 +10,7 @@ use crate::sim::FlightLog;
 use crate::sim::scenario::{Scenario, Summary, run};
 
 use super::draw::{draws, run_seed};
-use super::row::{Row, RunResult, q, q_opt};
+use super::row::{Row, q, q_opt};
 use super::spec::SweepSpec;
 
 /// A scenario made ready for a sweep: the spec checked against its parameters, and its
@@ -84,25 +84,7 @@ impl Prepared {
     pub fn fly(&self, run_index: u64) -> Row {
         let seed = run_seed(self.spec.seed, run_index);
         let values = draws(&self.spec, run_index);
-        let mut row = Row {
-            run: run_index,
-            seed,
-            values: values.clone(),
-            result: RunResult::NotFired,
-            crashed: false,
-            completed: false,
-            miss_m: None,
-            impact_right_m: None,
-            impact_up_m: None,
-            hold_error_m: None,
-            tilt_deg: None,
-            altitude_excursion_m: None,
-            pitch_transient_deg: None,
-            recovered_s: None,
-            launch_s: None,
-            sim_s: 0.0,
-            error: String::new(),
-        };
+        let mut row = Row::new(run_index, seed, values.clone());
         let origin = Path::new("<sweep draw>");
         let mut params = self.base.clone();
         let set = params

@@ -109,30 +109,77 @@ fn field(s: &str) -> String {
 }
 
 impl Row {
+    /// Run `run` (flown with `seed` and the varied `values`) before it flies: no rocket left,
+    /// nothing measured.
+    pub fn new(run: u64, seed: u32, values: Vec<f64>) -> Row {
+        Row {
+            run,
+            seed,
+            values,
+            result: RunResult::NotFired,
+            crashed: false,
+            completed: false,
+            miss_m: None,
+            impact_right_m: None,
+            impact_up_m: None,
+            hold_error_m: None,
+            tilt_deg: None,
+            altitude_excursion_m: None,
+            pitch_transient_deg: None,
+            recovered_s: None,
+            launch_s: None,
+            sim_s: 0.0,
+            error: String::new(),
+        }
+    }
+
+    /// The figures that may be missing, in runs.csv's order (`miss_m` to `launch_s`).
+    fn optional(&self) -> [Option<f64>; 9] {
+        [
+            self.miss_m,
+            self.impact_right_m,
+            self.impact_up_m,
+            self.hold_error_m,
+            self.tilt_deg,
+            self.altitude_excursion_m,
+            self.pitch_transient_deg,
+            self.recovered_s,
+            self.launch_s,
+        ]
+    }
+
+    /// [`Row::optional`], to fill in.
+    fn optional_mut(&mut self) -> [&mut Option<f64>; 9] {
+        [
+            &mut self.miss_m,
+            &mut self.impact_right_m,
+            &mut self.impact_up_m,
+            &mut self.hold_error_m,
+            &mut self.tilt_deg,
+            &mut self.altitude_excursion_m,
+            &mut self.pitch_transient_deg,
+            &mut self.recovered_s,
+            &mut self.launch_s,
+        ]
+    }
+
     fn csv_line(&self, out: &mut String) {
         let _ = write!(out, "{},{}", self.run, self.seed);
         for v in &self.values {
             let _ = write!(out, ",{v}");
         }
         let b = |x: bool| if x { "1" } else { "0" };
-        let _ = writeln!(
+        let _ = write!(
             out,
-            ",{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            ",{},{},{}",
             self.result.word(),
             b(self.crashed),
-            b(self.completed),
-            opt(self.miss_m),
-            opt(self.impact_right_m),
-            opt(self.impact_up_m),
-            opt(self.hold_error_m),
-            opt(self.tilt_deg),
-            opt(self.altitude_excursion_m),
-            opt(self.pitch_transient_deg),
-            opt(self.recovered_s),
-            opt(self.launch_s),
-            fixed(self.sim_s),
-            field(&self.error),
+            b(self.completed)
         );
+        for x in self.optional() {
+            let _ = write!(out, ",{}", opt(x));
+        }
+        let _ = writeln!(out, ",{},{}", fixed(self.sim_s), field(&self.error));
     }
 }
 
@@ -223,33 +270,25 @@ pub fn parse_csv(names: &[String], text: &str) -> Result<Vec<Row>, String> {
                 other => Err(bad(format!("`{}` = `{other}`: expected 0 or 1", want[k]))),
             }
         };
-        let n = names.len();
-        let m = 2 + n;
-        rows.push(Row {
-            run: f[0]
-                .parse()
+        let m = 2 + names.len();
+        let mut row = Row::new(
+            f[0].parse()
                 .map_err(|_| bad(format!("run `{}` is not a run number", f[0])))?,
-            seed: f[1]
-                .parse()
+            f[1].parse()
                 .map_err(|_| bad(format!("seed `{}` is not a seed", f[1])))?,
-            values: (2..m).map(num).collect::<Result<_, _>>()?,
-            result: RunResult::from_word(&f[m])
-                .filter(|r| RUN_RESULTS.contains(r))
-                .ok_or_else(|| bad(format!("result `{}` is not a result", f[m])))?,
-            crashed: flag(m + 1)?,
-            completed: flag(m + 2)?,
-            miss_m: opt(m + 3)?,
-            impact_right_m: opt(m + 4)?,
-            impact_up_m: opt(m + 5)?,
-            hold_error_m: opt(m + 6)?,
-            tilt_deg: opt(m + 7)?,
-            altitude_excursion_m: opt(m + 8)?,
-            pitch_transient_deg: opt(m + 9)?,
-            recovered_s: opt(m + 10)?,
-            launch_s: opt(m + 11)?,
-            sim_s: num(m + 12)?,
-            error: f[m + 13].clone(),
-        });
+            (2..m).map(num).collect::<Result<_, _>>()?,
+        );
+        row.result = RunResult::from_word(&f[m])
+            .filter(|r| RUN_RESULTS.contains(r))
+            .ok_or_else(|| bad(format!("result `{}` is not a result", f[m])))?;
+        row.crashed = flag(m + 1)?;
+        row.completed = flag(m + 2)?;
+        for (k, x) in row.optional_mut().into_iter().enumerate() {
+            *x = opt(m + 3 + k)?;
+        }
+        row.sim_s = num(m + 12)?;
+        row.error = f[m + 13].clone();
+        rows.push(row);
     }
     Ok(rows)
 }

@@ -9,6 +9,7 @@ use serde::Deserialize;
 use crate::debrief::{RuleInfo, Site, SitePoint, TaskInfo};
 use crate::dynamics::Facade;
 use crate::sim::scenario::{Point, Window, facade_of, parameter_changes};
+pub use crate::vocab::RuleKind;
 
 /// "At the launch point" means within this distance of it unless the task says otherwise, m.
 const DEFAULT_LAUNCH_RADIUS_M: f64 = 1.0;
@@ -44,52 +45,9 @@ impl Trigger {
     }
 }
 
-/// A procedure rule. Each breach costs the rule's penalty.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum RuleKind {
-    /// The launcher armed farther than `launch_point_radius_m` from the launch point.
-    LauncherArmedAway,
-    /// A fire command refused by an interlock (each one).
-    FireRefused,
-    /// A fence breached (each breach).
-    FenceBreach,
-    /// A GCS, battery or EKF failsafe (each one; fence breaches are their own rule).
-    Failsafe,
-    /// The session still going when the time limit passes.
-    TimeLimit,
-    /// A rocket that did not go through the window (each one).
-    MissedShot,
-    /// The session ended without a rocket fired.
-    NotFired,
-    /// The vehicle crashed (the crash check disarmed it, or it hit the ground).
-    Crash,
-}
-
+/// What each rule asks of the operator, in the task's words (the rule's word is the house's
+/// vocabulary: `crate::vocab::RuleKind`).
 impl RuleKind {
-    pub const ALL: [RuleKind; 8] = [
-        RuleKind::LauncherArmedAway,
-        RuleKind::FireRefused,
-        RuleKind::FenceBreach,
-        RuleKind::Failsafe,
-        RuleKind::TimeLimit,
-        RuleKind::MissedShot,
-        RuleKind::NotFired,
-        RuleKind::Crash,
-    ];
-
-    pub fn word(self) -> &'static str {
-        match self {
-            RuleKind::LauncherArmedAway => "launcher_armed_away",
-            RuleKind::FireRefused => "fire_refused",
-            RuleKind::FenceBreach => "fence_breach",
-            RuleKind::Failsafe => "failsafe",
-            RuleKind::TimeLimit => "time_limit",
-            RuleKind::MissedShot => "missed_shot",
-            RuleKind::NotFired => "not_fired",
-            RuleKind::Crash => "crash",
-        }
-    }
-
     /// What the rule asks of the operator.
     pub fn text(self, radius_m: f64) -> String {
         match self {
@@ -363,7 +321,7 @@ fn check(f: TaskFile, path: &Path) -> Result<TrainingTask, String> {
     }
     let mut rules: Vec<Rule> = Vec::new();
     for (i, r) in f.rules.iter().enumerate() {
-        let kind = by_word(&RuleKind::ALL, RuleKind::word, &r.rule).map_err(|names| {
+        let kind = by_word(RuleKind::ALL, RuleKind::word, &r.rule).map_err(|names| {
             format!(
                 "key `rules[{i}].rule` = \"{}\": not a rule (one of {names})",
                 r.rule

@@ -34,6 +34,29 @@ words! {
 }
 
 words! {
+    /// A training task's rule (`[[rules]]` in the training file; a violation's and a
+    /// deduction's `rule`). Each breach costs the rule's penalty.
+    pub enum RuleKind {
+        /// The launcher armed farther than `launch_point_radius_m` from the launch point.
+        LauncherArmedAway = "launcher_armed_away",
+        /// A fire command refused by an interlock (each one).
+        FireRefused = "fire_refused",
+        /// A fence breached (each breach).
+        FenceBreach = "fence_breach",
+        /// A GCS, battery or EKF failsafe (each one; fence breaches are their own rule).
+        Failsafe = "failsafe",
+        /// The session still going when the time limit passes.
+        TimeLimit = "time_limit",
+        /// A rocket that did not go through the window (each one).
+        MissedShot = "missed_shot",
+        /// The session ended without a rocket fired (judged at the end, by the debrief).
+        NotFired = "not_fired",
+        /// The vehicle crashed (the crash check disarmed it, or it hit the ground).
+        Crash = "crash",
+    }
+}
+
+words! {
     /// Why a record ends.
     pub enum EndReason {
         /// Ctrl-C or SIGTERM.

@@ -1,7 +1,7 @@
-//! The words the house shares: what became of a shot, what a journal entry is, why a record
-//! ended. Each is an enum with one spelling per variant (`word()`, which is also its serde
-//! name), so training, sweeps, the tlog reader, the debrief and the scenario summary say the
-//! same thing the same way. The vehicle's shot sentences (STATUSTEXT) are formatted and parsed
+//! The words the house shares: what became of a shot, what a journal entry is, which rule was
+//! broken, why a record ended. Each is an enum with one spelling per variant (`word()`, which
+//! is also its serde name), so training, sweeps, the tlog reader, the debrief and the scenario
+//! summary say the same thing the same way. The vehicle's shot sentences (STATUSTEXT) are formatted and parsed
 //! side by side here (`ShotText`). Plain data at the bottom of the house, like `time.rs`:
 //! it imports nothing of the crate.
 
@@ -75,5 +75,5 @@ macro_rules! words {
 mod journal;
 mod shot;
 
-pub use journal::{EndReason, EventKind, Failsafe, TimelineKind};
+pub use journal::{EndReason, EventKind, Failsafe, RuleKind, TimelineKind};
 pub use shot::{NOT_SCORED_TEXT, Outcome, ShotResult, ShotText};

@@ -30,16 +30,14 @@
 
 use std::fmt::Write as _;
 
-use plotters::style::BLACK;
+use plotters::style::{BLACK, RGBColor};
 
 use crate::svg_style::{EVENT, FAILSAFE, GREY, LINE, SHORT, VIOLATION, WINDOW};
 
 use super::model::{Debrief, Sample};
 use plot::{elevation_svg, plan_svg, time_svg, timeline_svg};
 use prepare::Prepared;
-use sections::{
-    head, header, legend, results_legend, shots_section, tail_sections, timeline_table,
-};
+use sections::{figure_key, head, header, shots_section, tail_sections, timeline_table};
 
 /// The most points a plotted series keeps (the page stays small however long the flight).
 pub const MAX_POINTS: usize = 2000;
@@ -61,6 +59,27 @@ mod sections;
 #[cfg(test)]
 pub mod tests;
 mod text;
+
+/// The track figures' key: (colour, glyph, what).
+const TRACK_KEY: [(RGBColor, &str, &str); 8] = [
+    (GREY, "━", "wall"),
+    (WINDOW, "▬", "window"),
+    (LINE, "─", "track"),
+    (BLACK, "○", "home"),
+    (BLACK, "▲", "launch point"),
+    (GREY, "◯", "vehicle at launch"),
+    (GREY, "✕", "impact"),
+    (SHORT, "─", "ground (elevation)"),
+];
+
+/// The time plots' key.
+const TIME_KEY: [(RGBColor, &str, &str); 5] = [
+    (LINE, "─", "altitude, speed, tilt"),
+    (WINDOW, "┄", "window centre altitude"),
+    (EVENT, "│", "instructor event"),
+    (FAILSAFE, "│", "failsafe"),
+    (VIOLATION, "│", "rule broken"),
+];
 
 /// The page for `debrief` with plots of `samples`.
 pub fn render(debrief: &Debrief, samples: &[Sample]) -> Result<String, String> {
@@ -98,20 +117,7 @@ pub fn render(debrief: &Debrief, samples: &[Sample]) -> Result<String, String> {
         page,
         "<figcaption>{elevation_caption}</figcaption>\n</figure>\n</div>\n"
     );
-    legend(
-        &mut page,
-        &[
-            (GREY, "━", "wall"),
-            (WINDOW, "▬", "window"),
-            (LINE, "─", "track"),
-            (BLACK, "○", "home"),
-            (BLACK, "▲", "launch point"),
-            (GREY, "◯", "vehicle at launch"),
-            (GREY, "✕", "impact"),
-            (SHORT, "─", "ground (elevation)"),
-        ],
-    );
-    results_legend(&mut page);
+    figure_key(&mut page, &TRACK_KEY);
     if data.track.is_empty() {
         page.push_str("<p class=\"note\">No flight samples: no track to draw.</p>\n");
     } else if data.track.len() < data.samples_in {
@@ -130,17 +136,7 @@ pub fn render(debrief: &Debrief, samples: &[Sample]) -> Result<String, String> {
         "<figcaption>Altitude is above home. Vertical lines mark the events, rules broken and \
          shots (labelled on the altitude panel).</figcaption>\n</figure>\n",
     );
-    legend(
-        &mut page,
-        &[
-            (LINE, "─", "altitude, speed, tilt"),
-            (WINDOW, "┄", "window centre altitude"),
-            (EVENT, "│", "instructor event"),
-            (FAILSAFE, "│", "failsafe"),
-            (VIOLATION, "│", "rule broken"),
-        ],
-    );
-    results_legend(&mut page);
+    figure_key(&mut page, &TIME_KEY);
     page.push_str("</section>\n");
 
     page.push_str("<section id=\"shots\">\n<h2>Shots</h2>\n");

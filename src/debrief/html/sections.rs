@@ -22,13 +22,13 @@ fn event_class(kind: EventKind) -> &'static str {
     }
 }
 
-pub(super) fn hex(c: RGBColor) -> String {
+fn hex(c: RGBColor) -> String {
     format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2)
 }
 
 /// A key under a figure: (colour, glyph, what). The plots carry no legend of their own, so
 /// nothing in them is hidden behind one.
-pub(super) fn legend(page: &mut String, items: &[(RGBColor, &str, &str)]) {
+fn legend(page: &mut String, items: &[(RGBColor, &str, &str)]) {
     page.push_str("<p class=\"legend\">");
     for (color, glyph, what) in items {
         w!(
@@ -42,8 +42,14 @@ pub(super) fn legend(page: &mut String, items: &[(RGBColor, &str, &str)]) {
     page.push_str("</p>\n");
 }
 
+/// A figure's key: its own `items`, then the colours of the shot results.
+pub(super) fn figure_key(page: &mut String, items: &[(RGBColor, &str, &str)]) {
+    legend(page, items);
+    results_legend(page);
+}
+
 /// The colours of the shot results, as every plot uses them.
-pub(super) fn results_legend(page: &mut String) {
+fn results_legend(page: &mut String) {
     page.push_str("<p class=\"legend\">Shots by result: ");
     for r in Outcome::ALL.map(ShotResult::from) {
         w!(
@@ -344,62 +350,76 @@ pub(super) fn shots_section(page: &mut String, d: &Debrief, data: &Prepared) -> 
     Ok(())
 }
 
+/// A table of `items`, a row each (after its `head`), or the note `empty` when there are none.
+fn table_or_note<T>(
+    page: &mut String,
+    items: &[T],
+    empty: &str,
+    head: &str,
+    mut row: impl FnMut(&mut String, &T),
+) {
+    if items.is_empty() {
+        w!(page, "<p class=\"note\">{empty}</p>\n");
+        return;
+    }
+    page.push_str(head);
+    for item in items {
+        row(page, item);
+    }
+    page.push_str("</table>\n");
+}
+
 pub(super) fn tail_sections(page: &mut String, d: &Debrief) {
     let s = &d.session;
     page.push_str("<section id=\"params\">\n<h2>Parameters changed from defaults</h2>\n");
-    if s.params_changed.is_empty() {
-        page.push_str("<p class=\"note\">Every parameter had its default value.</p>\n");
-    } else {
-        page.push_str(
-            "<table id=\"params-table\">\n<tr><th>parameter</th><th>value</th>\
-             <th>default</th></tr>\n",
-        );
-        for p in &s.params_changed {
+    table_or_note(
+        page,
+        &s.params_changed,
+        "Every parameter had its default value.",
+        "<table id=\"params-table\">\n<tr><th>parameter</th><th>value</th>\
+         <th>default</th></tr>\n",
+        |page, p| {
             w!(
                 page,
                 "<tr><td>{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td></tr>\n",
                 esc(&p.name),
                 num(p.value, 6),
                 num(p.default, 6)
-            );
-        }
-        page.push_str("</table>\n");
-    }
+            )
+        },
+    );
     page.push_str("</section>\n<section id=\"events\">\n<h2>Events</h2>\n");
-    if d.events.is_empty() {
-        page.push_str("<p class=\"note\">No instructor event or failsafe.</p>\n");
-    } else {
-        page.push_str(
-            "<table id=\"events-table\">\n<tr><th>time</th><th>kind</th><th>what</th>\
-             <th>parameters set</th></tr>\n",
-        );
-        let mut events: Vec<&EventEntry> = d.events.iter().collect();
-        events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        for e in events {
-            let class = event_class(e.kind);
+    let mut events: Vec<&EventEntry> = d.events.iter().collect();
+    events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    table_or_note(
+        page,
+        &events,
+        "No instructor event or failsafe.",
+        "<table id=\"events-table\">\n<tr><th>time</th><th>kind</th><th>what</th>\
+         <th>parameters set</th></tr>\n",
+        |page, e| {
             w!(
                 page,
-                "<tr class=\"{class}\"><td class=\"n\">{}</td><td>{}</td><td>{}</td>\
+                "<tr class=\"{}\"><td class=\"n\">{}</td><td>{}</td><td>{}</td>\
                  <td>{}</td></tr>\n",
+                event_class(e.kind),
                 fmt_time(e.t_s),
                 esc(e.kind.word()),
                 esc(&e.text),
                 set_text(&e.set)
-            );
-        }
-        page.push_str("</table>\n");
-    }
+            )
+        },
+    );
     page.push_str("</section>\n<section id=\"violations\">\n<h2>Rules broken</h2>\n");
-    if d.violations.is_empty() {
-        page.push_str("<p class=\"note\">No rule was broken.</p>\n");
-    } else {
-        page.push_str(
-            "<table id=\"violations-table\">\n<tr><th>time</th><th>rule</th><th>what</th>\
-             <th>penalty</th></tr>\n",
-        );
-        let mut vs: Vec<&Violation> = d.violations.iter().collect();
-        vs.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
-        for v in vs {
+    let mut violations: Vec<&Violation> = d.violations.iter().collect();
+    violations.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    table_or_note(
+        page,
+        &violations,
+        "No rule was broken.",
+        "<table id=\"violations-table\">\n<tr><th>time</th><th>rule</th><th>what</th>\
+         <th>penalty</th></tr>\n",
+        |page, v| {
             w!(
                 page,
                 "<tr class=\"violation\"><td class=\"n\">{}</td><td>{}</td><td>{}</td>\
@@ -408,10 +428,9 @@ pub(super) fn tail_sections(page: &mut String, d: &Debrief) {
                 esc(&v.rule),
                 esc(&v.text),
                 num(v.penalty, 2)
-            );
-        }
-        page.push_str("</table>\n");
-    }
+            )
+        },
+    );
     page.push_str("</section>\n<section id=\"sources\">\n<h2>Sources</h2>\n");
     if s.sources.is_empty() {
         page.push_str("<p class=\"note\">No source recorded.</p>\n");

@@ -183,7 +183,12 @@ pub fn fixture_n(n: usize) -> (Debrief, Vec<Sample>) {
         entry(290.0, TimelineKind::Landed, "landed"),
         entry(295.0, TimelineKind::Disarmed, "disarmed"),
     ];
-    let samples = (0..n)
+    (d, fixture_samples(n))
+}
+
+/// `n` samples of the fixture's five-minute flight.
+fn fixture_samples(n: usize) -> Vec<Sample> {
+    (0..n)
         .map(|i| {
             let t = 300.0 * i as f64 / n.max(1) as f64;
             // Climb at home, fly to the launch point, hold (with a little wander), back.
@@ -214,8 +219,7 @@ pub fn fixture_n(n: usize) -> (Debrief, Vec<Sample>) {
                 tilt_deg: 3.0 + 2.0 * (t * 0.1).sin(),
             }
         })
-        .collect();
-    (d, samples)
+        .collect()
 }
 
 pub fn fixture() -> (Debrief, Vec<Sample>) {

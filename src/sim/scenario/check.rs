@@ -127,44 +127,24 @@ impl Scenario {
 
 #[cfg(test)]
 mod tests {
-    use super::super::file::{Point, Scenario, ScheduledEvent, Start, Step, SweepTable, Window};
+    use super::super::file::{Scenario, ScheduledEvent, Step, SweepTable};
 
     /// A scenario that passes every check: a site, and arm, go, face, fire, land.
     fn good() -> Scenario {
-        let p = |x_m, y_m, z_m| Point { x_m, y_m, z_m };
-        Scenario {
-            name: "checked".into(),
-            description: String::new(),
-            params: vec![crate::builtin::DEFAULT_PARAMS.into()],
-            max_duration_s: 60.0,
-            start: Start {
+        let steps = vec![
+            Step::Arm,
+            Step::Goto {
                 x_m: 0.0,
                 y_m: 0.0,
-                z_m: 0.0,
-                yaw_deg: 0.0,
+                z_m: 6.0,
+                yaw_deg: None,
+                tolerance_m: 0.3,
             },
-            target: Some(p(0.0, 3.0, 5.0)),
-            launch_point: Some(p(0.0, 0.0, 5.0)),
-            window: Some(Window {
-                width_m: 1.2,
-                height_m: 1.0,
-            }),
-            steps: vec![
-                Step::Arm,
-                Step::Goto {
-                    x_m: 0.0,
-                    y_m: 0.0,
-                    z_m: 5.0,
-                    yaw_deg: None,
-                    tolerance_m: 0.3,
-                },
-                Step::FaceTarget { tolerance_deg: 1.0 },
-                Step::Fire,
-                Step::Land,
-            ],
-            events: vec![],
-            sweep: None,
-        }
+            Step::FaceTarget { tolerance_deg: 1.0 },
+            Step::Fire,
+            Step::Land,
+        ];
+        Scenario::for_tests(steps, 60.0)
     }
 
     /// A change to `good()`.

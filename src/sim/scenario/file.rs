@@ -254,3 +254,33 @@ impl Scenario {
         Ok(ParamSet::load(&files)?)
     }
 }
+
+#[cfg(test)]
+impl Scenario {
+    /// A scenario for unit tests: the built-in parameters, the start at the origin, a window
+    /// 3 m to the left of a launch point 6 m up (the paper's site, lower), and `steps`.
+    pub(super) fn for_tests(steps: Vec<Step>, max_duration_s: f64) -> Scenario {
+        let p = |x_m, y_m, z_m| Point { x_m, y_m, z_m };
+        Scenario {
+            name: "unit".into(),
+            description: String::new(),
+            params: vec![crate::builtin::DEFAULT_PARAMS.into()],
+            max_duration_s,
+            start: Start {
+                x_m: 0.0,
+                y_m: 0.0,
+                z_m: 0.0,
+                yaw_deg: 0.0,
+            },
+            target: Some(p(0.0, 3.0, 6.0)),
+            launch_point: Some(p(0.0, 0.0, 6.0)),
+            window: Some(Window {
+                width_m: 1.2,
+                height_m: 1.0,
+            }),
+            steps,
+            events: vec![],
+            sweep: None,
+        }
+    }
+}

@@ -356,32 +356,9 @@ impl<'a> Flight<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::scenario::{Point, Start, Window};
 
     fn scenario(steps: Vec<Step>, max_duration_s: f64) -> Scenario {
-        let p = |x_m, y_m, z_m| Point { x_m, y_m, z_m };
-        Scenario {
-            name: "unit".into(),
-            description: String::new(),
-            params: vec![crate::builtin::DEFAULT_PARAMS.into()],
-            max_duration_s,
-            start: Start {
-                x_m: 0.0,
-                y_m: 0.0,
-                z_m: 0.0,
-                yaw_deg: 0.0,
-            },
-            // The paper's site, lower: a window 3 m to the left of the launch point.
-            target: Some(p(0.0, 3.0, 6.0)),
-            launch_point: Some(p(0.0, 0.0, 6.0)),
-            window: Some(Window {
-                width_m: 1.2,
-                height_m: 1.0,
-            }),
-            steps,
-            events: vec![],
-            sweep: None,
-        }
+        Scenario::for_tests(steps, max_duration_s)
     }
 
     fn up_to(z_m: f64) -> Step {

@@ -3,7 +3,7 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{label_style, plot_px};
+use super::{equal_scale_chart, label_style};
 use crate::debrief::html::MAX_SHOT_PANELS;
 use crate::debrief::html::prepare::{Bounds, Prepared};
 use crate::debrief::html::text::{finite, fmt_time, num, opt_num};
@@ -63,16 +63,7 @@ pub(in crate::debrief::html) fn shots_svg(d: &Debrief, data: &Prepared) -> Resul
                 b.add(-reach, -reach);
                 b.add(reach, reach);
             }
-            let (margin, xl, yl) = (8, 34, 48);
-            let b = b
-                .finish(0.15, 1.0)
-                .equal_aspect(plot_px(&area, margin, xl, yl));
-            let mut chart = ChartBuilder::on(&area)
-                .margin(margin)
-                .x_label_area_size(xl)
-                .y_label_area_size(yl)
-                .build_cartesian_2d(b.x0..b.x1, b.y0..b.y1)
-                .map_err(err)?;
+            let (b, mut chart) = equal_scale_chart(&area, b.finish(0.15, 1.0), (8, 34, 48))?;
             chart
                 .configure_mesh()
                 .disable_mesh()

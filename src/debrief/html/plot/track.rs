@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use super::plot_px;
+use super::equal_scale_chart;
 use crate::debrief::html::prepare::{Bounds, Prepared};
 use crate::debrief::html::text::finite;
 use crate::debrief::model::{Debrief, Sample};
@@ -72,16 +72,7 @@ pub(in crate::debrief::html) fn plan_svg(d: &Debrief, data: &Prepared) -> Result
         let root = SVGBackend::with_string(&mut svg, (560, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let root = root.titled("Track, plan view", face(18)).map_err(err)?;
-        let (margin, xl, yl) = (10, 40, 56);
-        let b = b
-            .finish(0.08, 10.0)
-            .equal_aspect(plot_px(&root, margin, xl, yl));
-        let mut chart = ChartBuilder::on(&root)
-            .margin(margin)
-            .x_label_area_size(xl)
-            .y_label_area_size(yl)
-            .build_cartesian_2d(b.x0..b.x1, b.y0..b.y1)
-            .map_err(err)?;
+        let (_, mut chart) = equal_scale_chart(&root, b.finish(0.08, 10.0), (10, 40, 56))?;
         chart
             .configure_mesh()
             .x_desc("east of home, m")

@@ -277,16 +277,10 @@ impl Reader {
         let armed = hb
             .base_mode
             .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
-        // The state at the start of the log is no event, unless it is already armed.
-        if self.armed.unwrap_or(false) != armed {
-            if armed {
-                self.timeline(self.t_s, TimelineKind::Armed, "Armed");
-                if self.home.at_arming.is_none() {
-                    self.home.at_arming = self.home.latest;
-                }
-            } else {
-                self.timeline(self.t_s, TimelineKind::Disarmed, "Disarmed");
-            }
+        let on = (TimelineKind::Armed, "Armed");
+        let off = (TimelineKind::Disarmed, "Disarmed");
+        if self.changed(self.t_s, self.armed, armed, on, off) && self.home.at_arming.is_none() {
+            self.home.at_arming = self.home.latest;
         }
         self.armed = Some(armed);
     }
@@ -303,15 +297,12 @@ impl Reader {
     }
 
     fn set_airborne(&mut self, airborne: bool) {
-        if self.airborne.unwrap_or(false) != airborne {
-            if airborne {
-                self.timeline(self.t_s, TimelineKind::Airborne, "Took off");
-                if self.home.at_takeoff.is_none() {
-                    self.home.at_takeoff = self.home.latest;
-                }
-            } else {
-                self.timeline(self.t_s, TimelineKind::Landed, "Landed");
-            }
+        let on = (TimelineKind::Airborne, "Took off");
+        let off = (TimelineKind::Landed, "Landed");
+        if self.changed(self.t_s, self.airborne, airborne, on, off)
+            && self.home.at_takeoff.is_none()
+        {
+            self.home.at_takeoff = self.home.latest;
         }
         self.airborne = Some(airborne);
     }
@@ -319,14 +310,29 @@ impl Reader {
     /// The launcher's state from any of its reports (text, LAUNCHER_STATUS, NAMED_VALUE_INT):
     /// the first to tell of a change makes the entry.
     fn set_launcher(&mut self, t_s: f64, armed: bool) {
-        if self.launcher_armed.unwrap_or(false) != armed {
-            if armed {
-                self.timeline(t_s, TimelineKind::LauncherArmed, "Launcher armed");
-            } else {
-                self.timeline(t_s, TimelineKind::LauncherSafe, "Launcher safe");
-            }
-        }
+        let on = (TimelineKind::LauncherArmed, "Launcher armed");
+        let off = (TimelineKind::LauncherSafe, "Launcher safe");
+        self.changed(t_s, self.launcher_armed, armed, on, off);
         self.launcher_armed = Some(armed);
+    }
+
+    /// A state that is on or off (armed, airborne, the launcher) reported `now`, after `was`:
+    /// the `on` or `off` entry when it changed (the state at the start of the log is no
+    /// change, unless it is on). Whether it has just come on.
+    fn changed(
+        &mut self,
+        t_s: f64,
+        was: Option<bool>,
+        now: bool,
+        on: (TimelineKind, &str),
+        off: (TimelineKind, &str),
+    ) -> bool {
+        if was.unwrap_or(false) == now {
+            return false;
+        }
+        let (kind, text) = if now { on } else { off };
+        self.timeline(t_s, kind, text);
+        now
     }
 
     fn boot_time(&mut self, time_boot_ms: u32) {
