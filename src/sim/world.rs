@@ -249,9 +249,18 @@ impl World {
         } else {
             self.motor_test.unwrap_or_else(Vector4::zeros)
         };
+        let velocity_before = self.plant.state().velocity;
+        self.advance(&command, dt_us);
+        self.sense(velocity_before, dt);
+    }
+
+    /// The physics of one step of `dt_us` with the rotors commanded to `command` (rad/s,
+    /// paper order) whoever commands them: motor faults, wind, a shove and the launch pulse
+    /// act; the plant integrates; the clock advances.
+    fn advance(&mut self, command: &Vector4<f64>, dt_us: u64) {
         let command = match self.motor_factors() {
             Some(k) => command.component_mul(&k),
-            None => command,
+            None => *command,
         };
         let height = (-self.plant.state().position.z).max(0.0);
         self.wind.advance(self.time, height);
@@ -266,7 +275,6 @@ impl World {
                 ExternalWrench::default()
             }
         };
-        let velocity_before = self.plant.state().velocity;
         // The step is split where the launch pulse ends, so that its effect does not depend
         // on the step length (the pulse is a discontinuity).
         let mut remaining = dt_us;
@@ -288,16 +296,12 @@ impl World {
                 self.pulse = None;
             }
         }
-        self.sense(velocity_before, dt);
     }
 
     /// The sensors sample the step's outcome; the estimator fuses what they read.
     fn sense(&mut self, velocity_before: nalgebra::Vector3<f64>, dt: f64) {
+        self.measure_specific_force(velocity_before, dt);
         let s = *self.plant.state();
-        // The step's mean acceleration is what an IMU integrates; less gravity, in the body.
-        let gravity = nalgebra::Vector3::new(0.0, 0.0, self.config.environment.gravity);
-        let accel = (s.velocity - velocity_before) / dt;
-        self.specific_force = s.attitude.inverse() * (accel - gravity);
         let truth = Truth {
             position: s.position,
             velocity: s.velocity,
@@ -312,6 +316,15 @@ impl World {
         let truth_estimate = self.truth();
         self.estimator
             .update(self.time, dt, &readings, &truth_estimate);
+    }
+
+    /// The mean acceleration since the velocity was `velocity_before`, `dt` seconds ago, less
+    /// gravity, in the body: what an IMU integrating over that time reads.
+    fn measure_specific_force(&mut self, velocity_before: nalgebra::Vector3<f64>, dt: f64) {
+        let s = self.plant.state();
+        let gravity = nalgebra::Vector3::new(0.0, 0.0, self.config.environment.gravity);
+        let accel = (s.velocity - velocity_before) / dt;
+        self.specific_force = s.attitude.inverse() * (accel - gravity);
     }
 
     /// Fires `rocket`: the separation takes effect now (mass, centre of gravity, inertia,
@@ -368,5 +381,25 @@ impl World {
         while self.time < end {
             self.step();
         }
+    }
+
+    /// `duration_us` of physics with the rotors commanded from outside (an external autopilot
+    /// flying the vehicle): no controller, land detector, sensors or estimator run, but motor
+    /// faults, wind and turbulence, a shove and the launch pulse act exactly as in `step`.
+    /// The time is cut into physics steps of at most `sim.step_us`; `specific_force` is then
+    /// the mean over the whole duration (what an IMU sampled once per frame reads).
+    pub fn step_with_rotors(&mut self, command: &Vector4<f64>, duration_us: u64) {
+        if duration_us == 0 {
+            return;
+        }
+        let velocity_before = self.plant.state().velocity;
+        let step_us = self.config.sim.step_us.max(1);
+        let mut remaining = duration_us;
+        while remaining > 0 {
+            let chunk = remaining.min(step_us);
+            self.advance(command, chunk);
+            remaining -= chunk;
+        }
+        self.measure_specific_force(velocity_before, duration_us as f64 * 1e-6);
     }
 }
