@@ -1,6 +1,7 @@
 //! firedrone-sitl: a software-in-the-loop autopilot for the high-rise firefighting quadrotor of
 //! "The dynamic model of a high-rise firefighting drone". See ARCHITECTURE.md for the map.
 
+pub mod ardupilot_json;
 pub mod builtin;
 pub mod control;
 pub mod debrief;
