@@ -172,8 +172,8 @@ fn the_dialect_declares_what_the_vehicle_handles() {
     assert_eq!(
         commands,
         vec![
-            firedrone_sitl::mavlink::core::MAV_CMD_DO_FIRE_ROCKET as u32,
-            firedrone_sitl::mavlink::core::MAV_CMD_DO_ARM_LAUNCHER as u32
+            firedrone_sitl::mavlink::dialect::MavCmd::MAV_CMD_DO_FIRE_ROCKET as u32,
+            firedrone_sitl::mavlink::dialect::MavCmd::MAV_CMD_DO_ARM_LAUNCHER as u32
         ]
     );
     assert_eq!(messages, vec![50100]);

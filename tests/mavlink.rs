@@ -743,7 +743,7 @@ fn qgroundcontrol_connection_sequence() {
 #[test]
 fn several_links_each_get_telemetry_and_their_own_acks() {
     let mut g = Gcs::new();
-    let other = firedrone_sitl::mavlink::core::LinkId(2);
+    let other = firedrone_sitl::mavlink::LinkId(2);
     g.core.add_link(other);
     g.run(1.0);
     let out = g.core.take_outgoing();

@@ -33,9 +33,12 @@ fn qgc_actions_file_names_the_launcher_commands() {
         );
     }
     // The ids are the ones the vehicle handles.
-    assert_eq!(firedrone_sitl::mavlink::core::MAV_CMD_DO_FIRE_ROCKET, 50000);
     assert_eq!(
-        firedrone_sitl::mavlink::core::MAV_CMD_DO_ARM_LAUNCHER,
+        firedrone_sitl::mavlink::dialect::MavCmd::MAV_CMD_DO_FIRE_ROCKET as u16,
+        50000
+    );
+    assert_eq!(
+        firedrone_sitl::mavlink::dialect::MavCmd::MAV_CMD_DO_ARM_LAUNCHER as u16,
         50001
     );
 }

@@ -9,9 +9,9 @@ mod common;
 
 use common::gcs::Gcs;
 use firedrone_sitl::mavlink::codec::{encode, split_datagram};
-use firedrone_sitl::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
 use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::mavlink::signing::{Signing, key_from_file_text, key_from_passphrase};
+use firedrone_sitl::mavlink::{LinkId, LinkInfo, MavlinkVehicle};
 use mavlink::{Message, MessageData};
 use sha2::{Digest, Sha256};
 

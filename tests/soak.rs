@@ -69,10 +69,10 @@ use ::rand::{Rng, RngCore, SeedableRng};
 use common::gcs::Gcs;
 use common::sitl::{Sitl, free_port, is_version_ack, run_command, udp_wait};
 use firedrone_sitl::mavlink::codec::{Frame, FrameSplitter, split_datagram};
-use firedrone_sitl::mavlink::core::{LinkId, MavlinkVehicle};
 use firedrone_sitl::mavlink::dialect::arbitrary::{Arbitrary, Unstructured};
 use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::mavlink::signing::Signing;
+use firedrone_sitl::mavlink::{LinkId, MavlinkVehicle};
 use firedrone_sitl::params::PARAMS;
 use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader, Message, MessageData};
 use rand_chacha::ChaCha8Rng;
@@ -1188,7 +1188,7 @@ fn request_version(seq: u8, signer: Option<&mut Signing>) -> Vec<u8> {
 }
 
 /// The accepted REQUEST_MESSAGE ACKs for `link` among `out`.
-fn acks_of(out: &[firedrone_sitl::mavlink::core::Outgoing], link: LinkId) -> usize {
+fn acks_of(out: &[firedrone_sitl::mavlink::Outgoing], link: LinkId) -> usize {
     out.iter()
         .filter(|o| o.link == link)
         .flat_map(|o| split_datagram(&o.bytes))
@@ -1708,7 +1708,7 @@ impl OrdersFlight {
     }
 
     /// One order's frames; what the core sent back.
-    fn order(&mut self, bytes: &[u8]) -> Vec<firedrone_sitl::mavlink::core::Outgoing> {
+    fn order(&mut self, bytes: &[u8]) -> Vec<firedrone_sitl::mavlink::Outgoing> {
         for f in split_datagram(bytes) {
             self.g.core.handle(self.g.link, &f, &mut self.g.vehicle);
         }

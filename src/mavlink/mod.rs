@@ -1,15 +1,23 @@
 //! The MAVLink vehicle, sans-IO: the only module that knows MAVLink types. It turns frames
 //! from links into calls on `sim::SimVehicle` and the vehicle's state into telemetry, and hands
 //! back bytes addressed to links. Sockets live in `crate::link`.
+//!
+//! `endpoint` (the `MavlinkVehicle`: links, routing, the wire) hands each frame to one of the
+//! `services` (a room per microservice, each owning its state); they answer through an
+//! `outbox::Outbox`. `codec` frames bytes, `telemetry` builds messages from the vehicle's
+//! state, `identity` is the one table of ArduCopter's numbers, `failure` reads
+//! INJECT_FAILURE, `tlog` reads recorded sessions back.
 
 pub mod codec;
-pub mod core;
 pub mod dialect;
+mod endpoint;
 pub mod failure;
 pub mod identity;
-pub mod mission;
-pub mod signing;
-pub mod sticks;
-pub mod streams;
+mod outbox;
+mod services;
 pub mod telemetry;
 pub mod tlog;
+
+pub use endpoint::{MavlinkVehicle, Outgoing};
+pub use outbox::LinkId;
+pub use services::signing::{self, LinkInfo};

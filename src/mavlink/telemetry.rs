@@ -1,12 +1,13 @@
 //! Builds the telemetry messages from the vehicle's state (wire units: mm, cm/s, cdeg, e7).
 
-use crate::mavlink::dialect::*;
+use mavlink::MessageData;
+use nalgebra::Vector3;
 
-use super::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
-use super::streams as id;
 use crate::control::{Setpoint, heading_of};
 use crate::dynamics::Outcome;
 use crate::frames::rotor_of_arducopter_output;
+use crate::mavlink::dialect::*;
+use crate::mavlink::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
 use crate::sim::SimVehicle;
 use crate::vehicle::{FlightMode, GuidedTarget, MissionState};
 
@@ -227,290 +228,360 @@ pub fn mission_current(v: &SimVehicle) -> MavMessage {
 
 /// The message with id `msg_id`, if this vehicle can send it. `unix_us` is the wall-clock epoch
 /// at simulated time zero (SYSTEM_TIME).
+#[allow(deprecated)] // PROTOCOL_VERSION: QGroundControl still asks for it
 pub fn build(msg_id: u32, v: &SimVehicle, unix_us: u64) -> Option<MavMessage> {
-    let e = v.estimate();
-    let ap = v.autopilot();
-    let frame = ap.frame();
-    let geo = frame.to_geo(&e.position);
-    let home = ap.home();
-    let (roll, pitch, yaw) = e.attitude.euler_angles();
-    let t = time_boot_ms(v);
     Some(match msg_id {
-        id::HEARTBEAT => heartbeat(v),
-        id::SYS_STATUS => {
-            let b = v.battery_monitor().unwrap_or(crate::sim::Battery {
-                consumed_mah: 0.0,
-                current_a: 0.0,
-                voltage_v: 0.0,
-                remaining_pct: 0.0,
-            });
-            MavMessage::SYS_STATUS(SYS_STATUS_DATA {
-                onboard_control_sensors_present: sensor_bits(),
-                onboard_control_sensors_enabled: sensor_bits(),
-                onboard_control_sensors_health: health_bits(v),
-                load: 100,
-                voltage_battery: (b.voltage_v * 1000.0) as u16,
-                current_battery: (b.current_a * 100.0).min(32767.0) as i16,
-                battery_remaining: b.remaining_pct.round() as i8,
-                drop_rate_comm: 0,
-                errors_comm: 0,
-                errors_count1: 0,
-                errors_count2: 0,
-                errors_count3: 0,
-                errors_count4: 0,
-                onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
-                onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
-                onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
-            })
-        }
-        id::SYSTEM_TIME => MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
-            time_unix_usec: unix_us + v.time().as_micros(),
-            time_boot_ms: t,
-        }),
-        id::GPS_RAW_INT => gps_raw_int(v),
-        id::ATTITUDE => MavMessage::ATTITUDE(ATTITUDE_DATA {
-            time_boot_ms: t,
-            roll: roll as f32,
-            pitch: pitch as f32,
-            yaw: yaw as f32,
-            rollspeed: e.rate.x as f32,
-            pitchspeed: e.rate.y as f32,
-            yawspeed: e.rate.z as f32,
-        }),
-        id::ATTITUDE_QUATERNION => {
-            let q = e.attitude.quaternion();
-            MavMessage::ATTITUDE_QUATERNION(ATTITUDE_QUATERNION_DATA {
-                time_boot_ms: t,
-                q1: q.w as f32,
-                q2: q.i as f32,
-                q3: q.j as f32,
-                q4: q.k as f32,
-                rollspeed: e.rate.x as f32,
-                pitchspeed: e.rate.y as f32,
-                yawspeed: e.rate.z as f32,
-                repr_offset_q: [0.0; 4],
-            })
-        }
-        id::LOCAL_POSITION_NED => MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
-            time_boot_ms: t,
-            x: e.position.x as f32,
-            y: e.position.y as f32,
-            z: e.position.z as f32,
-            vx: e.velocity.x as f32,
-            vy: e.velocity.y as f32,
-            vz: e.velocity.z as f32,
-        }),
-        id::GLOBAL_POSITION_INT => MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
-            time_boot_ms: t,
-            lat: e7(geo.lat_deg),
-            lon: e7(geo.lon_deg),
-            alt: (geo.alt_m * 1000.0).round() as i32,
-            relative_alt: ((home.z - e.position.z) * 1000.0).round() as i32,
-            vx: (e.velocity.x * 100.0).round() as i16,
-            vy: (e.velocity.y * 100.0).round() as i16,
-            vz: (e.velocity.z * 100.0).round() as i16,
-            hdg: cdeg_heading(heading_of(&e.attitude)),
-        }),
-        id::SERVO_OUTPUT_RAW => {
-            let w = v.world().plant().state().rotor_speed;
-            let wmax = v.config().airframe.omega_max;
-            let spinning = v.world().is_armed() || v.world().motor_test_running();
-            // Outputs in ArduCopter's QUAD/X order, as QGroundControl and log readers expect.
-            let pwm = |output: u8| match rotor_of_arducopter_output(output) {
-                Some(r) if spinning => {
-                    (1000.0 + 1000.0 * (w[r] / wmax).clamp(0.0, 1.0)).round() as u16
-                }
-                _ => 1000,
-            };
-            MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
-                time_usec: v.time().as_micros() as u32,
-                servo1_raw: pwm(1),
-                servo2_raw: pwm(2),
-                servo3_raw: pwm(3),
-                servo4_raw: pwm(4),
-                ..Default::default()
-            })
-        }
-        id::VFR_HUD => {
-            let air = e.velocity - v.world().wind().velocity_ned();
-            let thrust_max = 4.0
-                * v.config().airframe.thrust_coefficient
-                * v.config().airframe.omega_max.powi(2);
-            let thrust = v
-                .world()
-                .control_output()
-                .map_or(0.0, |o| o.allocation.thrust);
-            MavMessage::VFR_HUD(VFR_HUD_DATA {
-                airspeed: air.norm() as f32,
-                groundspeed: e.velocity.xy().norm() as f32,
-                alt: geo.alt_m as f32,
-                climb: -e.velocity.z as f32,
-                heading: (cdeg_heading(heading_of(&e.attitude)) / 100) as i16,
-                throttle: (100.0 * thrust / thrust_max).round().clamp(0.0, 100.0) as u16,
-            })
-        }
-        id::POSITION_TARGET_LOCAL_NED => {
-            let (p, vel, yaw_t, mask) = match v.world().setpoint() {
-                Setpoint::Position {
-                    position, velocity, ..
-                } => (
-                    *position,
-                    *velocity,
-                    0.0,
-                    if velocity.norm() == 0.0 {
-                        0x0DF8u16
-                    } else {
-                        0x0DC0
-                    },
-                ),
-                Setpoint::Velocity { velocity, .. } => {
-                    (nalgebra::Vector3::zeros(), *velocity, 0.0, 0x0DC7)
-                }
-                Setpoint::HorizontalClimb {
-                    north_east,
-                    climb_rate,
-                    ..
-                } => (
-                    nalgebra::Vector3::new(north_east.x, north_east.y, 0.0),
-                    nalgebra::Vector3::new(0.0, 0.0, -climb_rate),
-                    0.0,
-                    0x0DDC,
-                ),
-                _ => (
-                    nalgebra::Vector3::zeros(),
-                    nalgebra::Vector3::zeros(),
-                    0.0,
-                    0x0FFF,
-                ),
-            };
-            let heading = match ap.guided_target() {
-                GuidedTarget::Position { heading, .. }
-                | GuidedTarget::PositionVelocity { heading, .. } => heading,
-                GuidedTarget::Velocity { .. } => yaw_t,
-            };
-            MavMessage::POSITION_TARGET_LOCAL_NED(POSITION_TARGET_LOCAL_NED_DATA {
-                time_boot_ms: t,
-                x: p.x as f32,
-                y: p.y as f32,
-                z: p.z as f32,
-                vx: vel.x as f32,
-                vy: vel.y as f32,
-                vz: vel.z as f32,
-                afx: 0.0,
-                afy: 0.0,
-                afz: 0.0,
-                yaw: heading as f32,
-                yaw_rate: 0.0,
-                type_mask: PositionTargetTypemask::from_bits_truncate(mask),
-                coordinate_frame: MavFrame::MAV_FRAME_LOCAL_NED,
-            })
-        }
-        id::BATTERY_STATUS => {
-            let b = v.battery_monitor()?;
-            let mut voltages = [u16::MAX; 10];
-            voltages[0] = (b.voltage_v * 1000.0) as u16;
-            MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
-                current_consumed: b.consumed_mah.round() as i32,
-                energy_consumed: -1,
-                temperature: i16::MAX,
-                voltages,
-                current_battery: (b.current_a * 100.0).min(32767.0) as i16,
-                id: 0,
-                battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
-                mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
-                battery_remaining: b.remaining_pct.round() as i8,
-                time_remaining: 0,
-                charge_state: MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
-                voltages_ext: [0; 4],
-                mode: MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
-                fault_bitmask: MavBatteryFault::empty(),
-            })
-        }
-        id::HOME_POSITION => {
-            let h = ap.home_geo();
-            MavMessage::HOME_POSITION(HOME_POSITION_DATA {
-                latitude: e7(h.lat_deg),
-                longitude: e7(h.lon_deg),
-                altitude: (h.alt_m * 1000.0).round() as i32,
-                x: home.x as f32,
-                y: home.y as f32,
-                z: home.z as f32,
-                q: [1.0, 0.0, 0.0, 0.0],
-                approach_x: 0.0,
-                approach_y: 0.0,
-                approach_z: 0.0,
-                time_usec: v.time().as_micros(),
-            })
-        }
-        id::LAUNCHER_STATUS => launcher_status(v),
-        id::MISSION_CURRENT => mission_current(v),
-        id::EXTENDED_SYS_STATE => {
-            let landed_state = if v.is_landed() {
-                MavLandedState::MAV_LANDED_STATE_ON_GROUND
-            } else if matches!(ap.mode(), FlightMode::Land) {
-                MavLandedState::MAV_LANDED_STATE_LANDING
-            } else {
-                MavLandedState::MAV_LANDED_STATE_IN_AIR
-            };
-            MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
-                vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
-                landed_state,
-            })
-        }
-        id::AUTOPILOT_VERSION => autopilot_version(v),
-        id::PROTOCOL_VERSION => protocol_version(),
-        id::EKF_STATUS_REPORT => ekf_status_report(v),
-        id::AHRS => MavMessage::AHRS(AHRS_DATA {
-            // Gyro drift estimates, accelerometer weight, renormalisation: a healthy DCM.
-            omegaIx: 0.0,
-            omegaIy: 0.0,
-            omegaIz: 0.0,
-            accel_weight: 0.0,
-            renorm_val: 0.0,
-            error_rp: 0.002,
-            error_yaw: 0.002,
-        }),
-        id::AHRS2 => MavMessage::AHRS2(AHRS2_DATA {
-            roll: roll as f32,
-            pitch: pitch as f32,
-            yaw: yaw as f32,
-            altitude: geo.alt_m as f32,
-            lat: e7(geo.lat_deg),
-            lng: e7(geo.lon_deg),
-        }),
-        id::SIMSTATE => simstate(v),
-        id::VIBRATION => MavMessage::VIBRATION(VIBRATION_DATA {
-            // Rigid airframe, balanced rotors: no vibration is simulated.
-            time_usec: v.time().as_micros(),
-            vibration_x: 0.0,
-            vibration_y: 0.0,
-            vibration_z: 0.0,
-            clipping_0: 0,
-            clipping_1: 0,
-            clipping_2: 0,
-        }),
-        id::POWER_STATUS => MavMessage::POWER_STATUS(POWER_STATUS_DATA {
-            Vcc: 5000,
-            Vservo: 0,
-            flags: MavPowerStatus::MAV_POWER_STATUS_BRICK_VALID,
-        }),
-        id::NAV_CONTROLLER_OUTPUT => nav_controller_output(v),
-        id::WIND => {
-            // The direction the wind comes from, degrees (ArduPilot's convention).
-            let w = v.world().wind().velocity_ned();
-            let speed = w.xy().norm();
-            let from = if speed > 0.0 {
-                (-w.y).atan2(-w.x).to_degrees().rem_euclid(360.0)
-            } else {
-                0.0
-            };
-            MavMessage::WIND(WIND_DATA {
-                direction: from as f32,
-                speed: speed as f32,
-                speed_z: -w.z as f32,
-            })
-        }
+        HEARTBEAT_DATA::ID => heartbeat(v),
+        SYS_STATUS_DATA::ID => sys_status(v),
+        SYSTEM_TIME_DATA::ID => system_time(v, unix_us),
+        GPS_RAW_INT_DATA::ID => gps_raw_int(v),
+        ATTITUDE_DATA::ID => attitude(v),
+        ATTITUDE_QUATERNION_DATA::ID => attitude_quaternion(v),
+        LOCAL_POSITION_NED_DATA::ID => local_position_ned(v),
+        GLOBAL_POSITION_INT_DATA::ID => global_position_int(v),
+        SERVO_OUTPUT_RAW_DATA::ID => servo_output_raw(v),
+        VFR_HUD_DATA::ID => vfr_hud(v),
+        POSITION_TARGET_LOCAL_NED_DATA::ID => position_target_local_ned(v),
+        BATTERY_STATUS_DATA::ID => battery_status(v)?,
+        HOME_POSITION_DATA::ID => home_position(v),
+        LAUNCHER_STATUS_DATA::ID => launcher_status(v),
+        MISSION_CURRENT_DATA::ID => mission_current(v),
+        EXTENDED_SYS_STATE_DATA::ID => extended_sys_state(v),
+        AUTOPILOT_VERSION_DATA::ID => autopilot_version(v),
+        PROTOCOL_VERSION_DATA::ID => protocol_version(),
+        EKF_STATUS_REPORT_DATA::ID => ekf_status_report(v),
+        AHRS_DATA::ID => ahrs(),
+        AHRS2_DATA::ID => ahrs2(v),
+        SIMSTATE_DATA::ID => simstate(v),
+        VIBRATION_DATA::ID => vibration(v),
+        POWER_STATUS_DATA::ID => power_status(),
+        NAV_CONTROLLER_OUTPUT_DATA::ID => nav_controller_output(v),
+        WIND_DATA::ID => wind(v),
         _ => return None,
+    })
+}
+
+/// The battery monitor's reading (zeros without one).
+fn sys_status(v: &SimVehicle) -> MavMessage {
+    let b = v.battery_monitor().unwrap_or(crate::sim::Battery {
+        consumed_mah: 0.0,
+        current_a: 0.0,
+        voltage_v: 0.0,
+        remaining_pct: 0.0,
+    });
+    MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+        onboard_control_sensors_present: sensor_bits(),
+        onboard_control_sensors_enabled: sensor_bits(),
+        onboard_control_sensors_health: health_bits(v),
+        load: 100,
+        voltage_battery: (b.voltage_v * 1000.0) as u16,
+        current_battery: (b.current_a * 100.0).min(32767.0) as i16,
+        battery_remaining: b.remaining_pct.round() as i8,
+        drop_rate_comm: 0,
+        errors_comm: 0,
+        errors_count1: 0,
+        errors_count2: 0,
+        errors_count3: 0,
+        errors_count4: 0,
+        onboard_control_sensors_present_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_enabled_extended: MavSysStatusSensorExtended::empty(),
+        onboard_control_sensors_health_extended: MavSysStatusSensorExtended::empty(),
+    })
+}
+
+fn system_time(v: &SimVehicle, unix_us: u64) -> MavMessage {
+    MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
+        time_unix_usec: unix_us + v.time().as_micros(),
+        time_boot_ms: time_boot_ms(v),
+    })
+}
+
+/// The estimate's attitude and rates.
+fn attitude(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let (roll, pitch, yaw) = e.attitude.euler_angles();
+    MavMessage::ATTITUDE(ATTITUDE_DATA {
+        time_boot_ms: time_boot_ms(v),
+        roll: roll as f32,
+        pitch: pitch as f32,
+        yaw: yaw as f32,
+        rollspeed: e.rate.x as f32,
+        pitchspeed: e.rate.y as f32,
+        yawspeed: e.rate.z as f32,
+    })
+}
+
+fn attitude_quaternion(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let q = e.attitude.quaternion();
+    MavMessage::ATTITUDE_QUATERNION(ATTITUDE_QUATERNION_DATA {
+        time_boot_ms: time_boot_ms(v),
+        q1: q.w as f32,
+        q2: q.i as f32,
+        q3: q.j as f32,
+        q4: q.k as f32,
+        rollspeed: e.rate.x as f32,
+        pitchspeed: e.rate.y as f32,
+        yawspeed: e.rate.z as f32,
+        repr_offset_q: [0.0; 4],
+    })
+}
+
+fn local_position_ned(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
+        time_boot_ms: time_boot_ms(v),
+        x: e.position.x as f32,
+        y: e.position.y as f32,
+        z: e.position.z as f32,
+        vx: e.velocity.x as f32,
+        vy: e.velocity.y as f32,
+        vz: e.velocity.z as f32,
+    })
+}
+
+fn global_position_int(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let geo = v.autopilot().frame().to_geo(&e.position);
+    let home = v.autopilot().home();
+    MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+        time_boot_ms: time_boot_ms(v),
+        lat: e7(geo.lat_deg),
+        lon: e7(geo.lon_deg),
+        alt: (geo.alt_m * 1000.0).round() as i32,
+        relative_alt: ((home.z - e.position.z) * 1000.0).round() as i32,
+        vx: (e.velocity.x * 100.0).round() as i16,
+        vy: (e.velocity.y * 100.0).round() as i16,
+        vz: (e.velocity.z * 100.0).round() as i16,
+        hdg: cdeg_heading(heading_of(&e.attitude)),
+    })
+}
+
+/// Rotor speeds as PWM, in ArduCopter's QUAD/X output order, as QGroundControl and log readers
+/// expect.
+fn servo_output_raw(v: &SimVehicle) -> MavMessage {
+    let w = v.world().plant().state().rotor_speed;
+    let wmax = v.config().airframe.omega_max;
+    let spinning = v.world().is_armed() || v.world().motor_test_running();
+    let pwm = |output: u8| match rotor_of_arducopter_output(output) {
+        Some(r) if spinning => (1000.0 + 1000.0 * (w[r] / wmax).clamp(0.0, 1.0)).round() as u16,
+        _ => 1000,
+    };
+    MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
+        time_usec: v.time().as_micros() as u32,
+        servo1_raw: pwm(1),
+        servo2_raw: pwm(2),
+        servo3_raw: pwm(3),
+        servo4_raw: pwm(4),
+        ..Default::default()
+    })
+}
+
+/// Airspeed against the wind, throttle as the share of the rotors' most thrust.
+fn vfr_hud(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let geo = v.autopilot().frame().to_geo(&e.position);
+    let air = e.velocity - v.world().wind().velocity_ned();
+    let airframe = &v.config().airframe;
+    let thrust_max = 4.0 * airframe.thrust_coefficient * airframe.omega_max.powi(2);
+    let thrust = v
+        .world()
+        .control_output()
+        .map_or(0.0, |o| o.allocation.thrust);
+    MavMessage::VFR_HUD(VFR_HUD_DATA {
+        airspeed: air.norm() as f32,
+        groundspeed: e.velocity.xy().norm() as f32,
+        alt: geo.alt_m as f32,
+        climb: -e.velocity.z as f32,
+        heading: (cdeg_heading(heading_of(&e.attitude)) / 100) as i16,
+        throttle: (100.0 * thrust / thrust_max).round().clamp(0.0, 100.0) as u16,
+    })
+}
+
+/// The controller's setpoint, with the type mask naming what it holds.
+fn position_target_local_ned(v: &SimVehicle) -> MavMessage {
+    use PositionTargetTypemask as M;
+    let position = M::POSITION_TARGET_TYPEMASK_X_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_Y_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_Z_IGNORE;
+    let velocity = M::POSITION_TARGET_TYPEMASK_VX_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_VY_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_VZ_IGNORE;
+    // Acceleration and yaw are never part of the setpoint sent.
+    let unused = M::POSITION_TARGET_TYPEMASK_AX_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_AY_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_AZ_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_YAW_IGNORE
+        | M::POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE;
+    let zero = Vector3::zeros();
+    let (p, vel, ignored) = match v.world().setpoint() {
+        Setpoint::Position {
+            position: p,
+            velocity: vel,
+            ..
+        } if vel.norm() == 0.0 => (*p, *vel, unused | velocity),
+        Setpoint::Position {
+            position: p,
+            velocity: vel,
+            ..
+        } => (*p, *vel, unused),
+        Setpoint::Velocity { velocity: vel, .. } => (zero, *vel, unused | position),
+        Setpoint::HorizontalClimb {
+            north_east,
+            climb_rate,
+            ..
+        } => (
+            Vector3::new(north_east.x, north_east.y, 0.0),
+            Vector3::new(0.0, 0.0, -climb_rate),
+            unused
+                | M::POSITION_TARGET_TYPEMASK_Z_IGNORE
+                | M::POSITION_TARGET_TYPEMASK_VX_IGNORE
+                | M::POSITION_TARGET_TYPEMASK_VY_IGNORE,
+        ),
+        _ => (zero, zero, M::all()),
+    };
+    let heading = match v.autopilot().guided_target() {
+        GuidedTarget::Position { heading, .. } | GuidedTarget::PositionVelocity { heading, .. } => {
+            heading
+        }
+        GuidedTarget::Velocity { .. } => 0.0,
+    };
+    MavMessage::POSITION_TARGET_LOCAL_NED(POSITION_TARGET_LOCAL_NED_DATA {
+        time_boot_ms: time_boot_ms(v),
+        x: p.x as f32,
+        y: p.y as f32,
+        z: p.z as f32,
+        vx: vel.x as f32,
+        vy: vel.y as f32,
+        vz: vel.z as f32,
+        afx: 0.0,
+        afy: 0.0,
+        afz: 0.0,
+        yaw: heading as f32,
+        yaw_rate: 0.0,
+        type_mask: ignored,
+        coordinate_frame: MavFrame::MAV_FRAME_LOCAL_NED,
+    })
+}
+
+/// None without a battery monitor.
+fn battery_status(v: &SimVehicle) -> Option<MavMessage> {
+    let b = v.battery_monitor()?;
+    let mut voltages = [u16::MAX; 10];
+    voltages[0] = (b.voltage_v * 1000.0) as u16;
+    Some(MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+        current_consumed: b.consumed_mah.round() as i32,
+        energy_consumed: -1,
+        temperature: i16::MAX,
+        voltages,
+        current_battery: (b.current_a * 100.0).min(32767.0) as i16,
+        id: 0,
+        battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_ALL,
+        mavtype: MavBatteryType::MAV_BATTERY_TYPE_LIPO,
+        battery_remaining: b.remaining_pct.round() as i8,
+        time_remaining: 0,
+        charge_state: MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
+        voltages_ext: [0; 4],
+        mode: MavBatteryMode::MAV_BATTERY_MODE_UNKNOWN,
+        fault_bitmask: MavBatteryFault::empty(),
+    }))
+}
+
+fn home_position(v: &SimVehicle) -> MavMessage {
+    let ap = v.autopilot();
+    let (h, home) = (ap.home_geo(), ap.home());
+    MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+        latitude: e7(h.lat_deg),
+        longitude: e7(h.lon_deg),
+        altitude: (h.alt_m * 1000.0).round() as i32,
+        x: home.x as f32,
+        y: home.y as f32,
+        z: home.z as f32,
+        q: [1.0, 0.0, 0.0, 0.0],
+        approach_x: 0.0,
+        approach_y: 0.0,
+        approach_z: 0.0,
+        time_usec: v.time().as_micros(),
+    })
+}
+
+fn extended_sys_state(v: &SimVehicle) -> MavMessage {
+    let landed_state = if v.is_landed() {
+        MavLandedState::MAV_LANDED_STATE_ON_GROUND
+    } else if matches!(v.autopilot().mode(), FlightMode::Land) {
+        MavLandedState::MAV_LANDED_STATE_LANDING
+    } else {
+        MavLandedState::MAV_LANDED_STATE_IN_AIR
+    };
+    MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+        vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
+        landed_state,
+    })
+}
+
+/// Gyro drift estimates, accelerometer weight, renormalisation: a healthy DCM.
+fn ahrs() -> MavMessage {
+    MavMessage::AHRS(AHRS_DATA {
+        omegaIx: 0.0,
+        omegaIy: 0.0,
+        omegaIz: 0.0,
+        accel_weight: 0.0,
+        renorm_val: 0.0,
+        error_rp: 0.002,
+        error_yaw: 0.002,
+    })
+}
+
+/// The estimate's attitude and position.
+fn ahrs2(v: &SimVehicle) -> MavMessage {
+    let e = v.estimate();
+    let geo = v.autopilot().frame().to_geo(&e.position);
+    let (roll, pitch, yaw) = e.attitude.euler_angles();
+    MavMessage::AHRS2(AHRS2_DATA {
+        roll: roll as f32,
+        pitch: pitch as f32,
+        yaw: yaw as f32,
+        altitude: geo.alt_m as f32,
+        lat: e7(geo.lat_deg),
+        lng: e7(geo.lon_deg),
+    })
+}
+
+/// Rigid airframe, balanced rotors: no vibration is simulated.
+fn vibration(v: &SimVehicle) -> MavMessage {
+    MavMessage::VIBRATION(VIBRATION_DATA {
+        time_usec: v.time().as_micros(),
+        vibration_x: 0.0,
+        vibration_y: 0.0,
+        vibration_z: 0.0,
+        clipping_0: 0,
+        clipping_1: 0,
+        clipping_2: 0,
+    })
+}
+
+fn power_status() -> MavMessage {
+    MavMessage::POWER_STATUS(POWER_STATUS_DATA {
+        Vcc: 5000,
+        Vservo: 0,
+        flags: MavPowerStatus::MAV_POWER_STATUS_BRICK_VALID,
+    })
+}
+
+/// The wind where the vehicle is, the direction it comes from in degrees (ArduPilot's
+/// convention).
+fn wind(v: &SimVehicle) -> MavMessage {
+    let w = v.world().wind().velocity_ned();
+    let speed = w.xy().norm();
+    let from = if speed > 0.0 {
+        (-w.y).atan2(-w.x).to_degrees().rem_euclid(360.0)
+    } else {
+        0.0
+    };
+    MavMessage::WIND(WIND_DATA {
+        direction: from as f32,
+        speed: speed as f32,
+        speed_z: -w.z as f32,
     })
 }
 

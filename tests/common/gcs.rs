@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use firedrone_sitl::mavlink::codec::{encode, split_datagram};
-use firedrone_sitl::mavlink::core::{LinkId, MavlinkVehicle};
 use firedrone_sitl::mavlink::dialect::*;
+use firedrone_sitl::mavlink::{LinkId, MavlinkVehicle};
 use firedrone_sitl::sim::SimVehicle;
 use firedrone_sitl::vehicle::GeoPoint;
 

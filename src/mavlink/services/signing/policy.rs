@@ -11,12 +11,17 @@
 //!   after a restart one minute past the stored one, as ArduPilot does.
 //! - The key and timestamp persist (the caller writes `to_persist` to the state directory).
 
+// RADIO is deprecated in the XML, but old radio modems still inject it.
+#![allow(deprecated)]
+
 use std::collections::BTreeMap;
 
+use mavlink::MessageData;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::codec::{Frame, IFLAG_SIGNED, SignatureBlock};
+use crate::mavlink::codec::{Frame, IFLAG_SIGNED, SignatureBlock};
+use crate::mavlink::dialect::{RADIO_DATA, RADIO_STATUS_DATA};
 
 /// 2015-01-01 00:00:00 UTC in Unix microseconds.
 const EPOCH_2015_US: u64 = 1_420_070_400_000_000;
@@ -26,9 +31,6 @@ const ONE_MINUTE: u64 = 6_000_000;
 const MAX_STREAMS: usize = 1024;
 /// The timestamp is saved when it has moved this far since the last save (30 s).
 const SAVE_EVERY: u64 = 3_000_000;
-/// Messages accepted unsigned while keyed (ArduPilot: radio telemetry modems inject them).
-const RADIO_STATUS: u32 = 109;
-const RADIO: u32 = 166;
 
 /// Why an incoming frame was dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,7 +181,12 @@ impl Signing {
             return Ok(());
         };
         let result = match &frame.signature {
-            None if trusted || matches!(frame.message_id, RADIO_STATUS | RADIO) => Ok(()),
+            // Radio telemetry modems inject these unsigned (ArduPilot accepts them).
+            None if trusted
+                || matches!(frame.message_id, RADIO_STATUS_DATA::ID | RADIO_DATA::ID) =>
+            {
+                Ok(())
+            }
             None => Err(Rejected::Unsigned),
             Some(sig) => self.verify(&key, frame, sig),
         };

@@ -1,9 +1,19 @@
-//! The signing microservice on the core: SETUP_SIGNING with ArduPilot's rules, the check of
-//! every incoming frame, signing of every outgoing MAVLink 2 frame, the key's persistence and
-//! the once-a-minute report of what was dropped. The policy itself is `super::super::signing`.
+//! The signing microservice: SETUP_SIGNING with ArduPilot's rules, the check of every incoming
+//! frame before any other service sees it, the signature on every outgoing MAVLink 2 frame, the
+//! key's persistence and the once-a-minute report of what was dropped. The arithmetic and
+//! ArduPilot's acceptance policy are `policy`.
 
-use super::*;
-use crate::mavlink::signing::StoredSigning;
+use crate::mavlink::codec::Frame;
+use crate::mavlink::dialect::{MavMessage, SETUP_SIGNING_DATA};
+use crate::mavlink::outbox::{LinkId, Outbox};
+use crate::vehicle::Severity;
+
+mod policy;
+
+pub use policy::{
+    DropCounts, Rejected, Signing, StoredSigning, key_from_file_text, key_from_passphrase,
+    timestamp_of_unix_us,
+};
 
 /// Dropped frames are reported at most this often (wall clock), µs.
 const REPORT_EVERY_US: u64 = 60_000_000;
@@ -17,15 +27,28 @@ pub struct LinkInfo {
     pub trusted: bool,
 }
 
-impl MavlinkVehicle {
-    /// A new peer, with what the I/O layer knows of it.
-    pub fn add_link_with(&mut self, link: LinkId, info: LinkInfo) {
-        let l = self.links.entry(link).or_default();
-        l.info = info;
+#[derive(Clone, Debug, Default)]
+pub struct SigningService {
+    signing: Signing,
+    /// What the last report of dropped frames said, and when (wall clock, µs).
+    drops_reported: DropCounts,
+    drops_reported_at: u64,
+}
+
+impl SigningService {
+    /// Whether every outgoing frame is signed and incoming ones are checked.
+    pub fn is_keyed(&self) -> bool {
+        self.signing.is_keyed()
     }
 
-    /// The wall clock now, µs since the Unix epoch (signing timestamps never fall behind it).
-    pub fn set_wall_clock(&mut self, unix_us: u64, sysid: u8) {
+    /// Frames dropped by the policy so far.
+    pub fn drops(&self) -> DropCounts {
+        self.signing.drops()
+    }
+
+    /// The wall clock now, µs since the Unix epoch (our timestamps never fall behind it); says
+    /// what was dropped since the last report, at most once a minute.
+    pub fn set_wall_clock(&mut self, unix_us: u64, out: &mut Outbox) {
         self.signing.set_wall_clock(unix_us);
         let drops = self.signing.drops();
         if drops.total() > self.drops_reported.total()
@@ -36,20 +59,10 @@ impl MavlinkVehicle {
                 drops.unsigned, drops.bad_signature, drops.replayed, drops.stale
             );
             tracing::warn!("{text}");
-            self.status_text(sysid, Severity::Warning, &text);
+            out.text(Severity::Warning, text);
             self.drops_reported = drops;
             self.drops_reported_at = unix_us;
         }
-    }
-
-    /// Whether every outgoing frame is signed and incoming ones are checked.
-    pub fn signing_keyed(&self) -> bool {
-        self.signing.is_keyed()
-    }
-
-    /// Frames dropped by the signing policy so far.
-    pub fn signing_drops(&self) -> crate::mavlink::signing::DropCounts {
-        self.signing.drops()
     }
 
     /// `--signing-key`: a key at start (persisted like one set over MAVLink).
@@ -60,26 +73,25 @@ impl MavlinkVehicle {
 
     /// The key persisted in the state directory (TOML): restored one minute past its
     /// timestamp. Returns why it was not usable.
-    pub fn restore_signing(&mut self, text: &str) -> Result<(), String> {
+    pub fn restore(&mut self, text: &str) -> Result<(), String> {
         let stored: StoredSigning = toml::from_str(text).map_err(|e| e.to_string())?;
         self.signing.restore(&stored)
     }
 
     /// The key and timestamp to persist, if they changed: Some(Some(toml)) to write,
     /// Some(None) to remove (signing turned off).
-    pub fn take_signing_to_persist(&mut self) -> Option<Option<String>> {
+    pub fn take_to_persist(&mut self) -> Option<Option<String>> {
         let stored = self.signing.take_to_persist()?;
         Some(stored.map(|s| toml::to_string(&s).unwrap_or_default()))
     }
 
-    /// Whether `frame` from `link` may be handled under the signing policy.
-    pub(super) fn signing_allows(&mut self, link: LinkId, frame: &Frame) -> bool {
-        let trusted = self.links.get(&link).is_some_and(|l| l.info.trusted);
-        self.signing.check(frame, trusted).is_ok()
+    /// Whether `frame`, from a link with `info`, may be handled under the policy.
+    pub fn allows(&mut self, frame: &Frame, info: LinkInfo) -> bool {
+        self.signing.check(frame, info.trusted).is_ok()
     }
 
-    /// Signs an outgoing frame for `link` (a no-op without a key).
-    pub(super) fn sign_outgoing(&mut self, link: LinkId, bytes: &mut Vec<u8>) {
+    /// Signs an encoded frame for `link` (a no-op without a key).
+    pub fn sign(&mut self, link: LinkId, bytes: &mut Vec<u8>) {
         if !self.signing.is_keyed() || bytes.len() < 10 {
             return;
         }
@@ -88,27 +100,27 @@ impl MavlinkVehicle {
         self.signing.sign(bytes, (link.0 & 0xFF) as u8, extra);
     }
 
-    /// SETUP_SIGNING, with ArduPilot's rules.
-    pub(super) fn setup_signing(
+    /// SETUP_SIGNING in `frame`, from a link with `info`, with ArduPilot's rules.
+    pub fn setup(
         &mut self,
-        link: LinkId,
         frame: &Frame,
         s: &SETUP_SIGNING_DATA,
-        v: &SimVehicle,
+        info: LinkInfo,
+        armed: bool,
+        out: &mut Outbox,
     ) {
-        let sysid = v.autopilot().sysid();
-        let info = self.links.get(&link).map(|l| l.info).unwrap_or_default();
-        let refusal = if v.autopilot().is_armed() {
+        let keyed = self.signing.is_keyed();
+        let refusal = if armed {
             Some("ERROR: Won't setup signing when armed")
-        } else if !self.signing.is_keyed() && !info.loopback {
+        } else if !keyed && !info.loopback {
             Some("Signing: a first key only from this machine (loopback)")
-        } else if self.signing.is_keyed() && !info.trusted && !self.signing.signed_with_key(frame) {
+        } else if keyed && !info.trusted && !self.signing.signed_with_key(frame) {
             Some("Signing: a new key must be signed with the current one")
         } else {
             None
         };
         if let Some(text) = refusal {
-            self.status_text(sysid, Severity::Error, text);
+            out.text(Severity::Error, text);
             return;
         }
         self.signing.set_key(s.secret_key, s.initial_timestamp);
@@ -117,6 +129,6 @@ impl MavlinkVehicle {
         } else {
             "Signing on"
         };
-        self.status_text(sysid, Severity::Notice, text);
+        out.text(Severity::Notice, text);
     }
 }
