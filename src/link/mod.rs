@@ -16,7 +16,7 @@ use tokio::sync::mpsc;
 
 use crate::files::{write_atomically, write_private};
 use crate::mavlink::codec::{Frame, FrameSplitter, split_datagram};
-use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
+use crate::mavlink::{LinkId, LinkInfo, MavlinkVehicle};
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
 use crate::sim::SimVehicle;
 use crate::time::SimTime;
