@@ -6,7 +6,7 @@ use std::net::SocketAddr;
 use tokio::sync::mpsc;
 
 use crate::mavlink::codec::Frame;
-use crate::mavlink::core::{LinkId, LinkInfo};
+use crate::mavlink::{LinkId, LinkInfo};
 
 pub(super) enum Inbound {
     /// A datagram on UDP socket `socket` (its index in the peer table).

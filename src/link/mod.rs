@@ -29,8 +29,8 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::mpsc;
 
+use crate::mavlink::MavlinkVehicle;
 use crate::mavlink::codec::Frame;
-use crate::mavlink::core::MavlinkVehicle;
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
 use crate::sim::SimVehicle;
 use crate::vehicle::Severity;

@@ -9,7 +9,7 @@ use std::time::Instant;
 use tokio::sync::mpsc;
 
 use crate::mavlink::codec::{Frame, split_datagram};
-use crate::mavlink::core::{LinkId, LinkInfo, MavlinkVehicle};
+use crate::mavlink::{LinkId, LinkInfo, MavlinkVehicle};
 use crate::record::Recorder;
 use crate::sim::SimVehicle;
 use crate::time::SimTime;

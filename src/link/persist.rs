@@ -3,7 +3,7 @@
 //! changed is written after each turn, atomically.
 
 use crate::files::{write_atomically, write_private};
-use crate::mavlink::core::MavlinkVehicle;
+use crate::mavlink::MavlinkVehicle;
 use crate::sim::SimVehicle;
 
 use super::RunOptions;

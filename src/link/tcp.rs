@@ -11,7 +11,7 @@ use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::mpsc;
 
 use crate::mavlink::codec::FrameSplitter;
-use crate::mavlink::core::{LinkId, LinkInfo};
+use crate::mavlink::{LinkId, LinkInfo};
 
 use super::CHANNEL;
 use super::inbound::Inbound;

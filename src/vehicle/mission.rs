@@ -1,5 +1,5 @@
 //! A mission as the autopilot flies it: a list of typed tasks, index = mission sequence number
-//! (0 is home, as in ArduPilot). `crate::mavlink::mission` translates MISSION_ITEMs into these;
+//! (0 is home, as in ArduPilot). `crate::mavlink::services::mission` translates MISSION_ITEMs into these;
 //! `autopilot::auto` executes them in AUTO.
 
 use super::geo::GeoPoint;
