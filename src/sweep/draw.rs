@@ -10,7 +10,7 @@
 
 use crate::rng::SimRng;
 
-use super::spec::{Dist, SweepSpec};
+use crate::sim::scenario::{Dist, SweepSpec};
 
 const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
 const MASK24: u32 = 0x00FF_FFFF;

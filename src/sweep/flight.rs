@@ -11,7 +11,7 @@ use crate::sim::scenario::{Scenario, Summary, run};
 
 use super::draw::{draws, run_seed};
 use super::row::{Row, q, q_opt};
-use super::spec::SweepSpec;
+use crate::sim::scenario::SweepSpec;
 
 /// A scenario made ready for a sweep: the spec checked against its parameters, and its
 /// events adjusted so that the draws hold from the start of every flight.

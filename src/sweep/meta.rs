@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::scenario::Scenario;
 
-use super::spec::SweepSpec;
+use crate::sim::scenario::SweepSpec;
 
 /// `--shard I/K`: this machine flies the runs with i mod K = I.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -8,7 +8,8 @@
 //! writes (runs.csv, summary.json, sweep.json, the plots) are functions of the sorted rows and
 //! the spec, which is why merged shards give the same bytes as one machine.
 //!
-//! - `spec.rs`: `--vary NAME=DIST` and the `[sweep]` table, checked against the registry.
+//! - `--vary NAME=DIST` and the `[sweep]` table are `sim::scenario`'s (`SweepSpec`): the
+//!   scenario file owns the table, and its words are checked when it loads.
 //! - `draw.rs`: per-run seeds and draws (counter-based, from `crate::rng`).
 //! - `flight.rs`: one run → one row; `exec.rs`: many runs on threads.
 //! - `row.rs`: the row and runs.csv; `summary.rs`: counts, Wilson interval, percentiles,
@@ -24,11 +25,11 @@ mod output;
 mod plan;
 mod plot;
 mod row;
-mod spec;
 mod summary;
 
-/// The scenario file's `[sweep]` table, plain data the scenario carries; checked here.
+/// The scenario file's `[sweep]` table and its words, parsed and checked where the scenario is.
 pub use crate::sim::scenario::SweepTable;
+pub use crate::sim::scenario::{Dist, SweepSpec, Vary};
 pub use draw::{draws, run_seed};
 pub use exec::fly_runs;
 pub use flight::Prepared;
@@ -36,5 +37,4 @@ pub use meta::{Shard, SweepMeta};
 pub use output::{merge, write_dir};
 pub use plan::{Plan, render};
 pub use row::{Row, RunResult, parse_csv, write_csv};
-pub use spec::{Dist, SweepSpec, Vary};
 pub use summary::{Stats, SweepSummary, wilson};

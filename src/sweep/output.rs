@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use super::meta::{Shard, SweepMeta};
 use super::plot::{hit_rate_svg, impacts_svg};
 use super::row::{Row, parse_csv, write_csv};
-use super::spec::Vary;
 use super::summary::SweepSummary;
+use crate::sim::scenario::Vary;
 
 /// Writes `path` whole or not at all (`files::write_atomically`), so that a shard cut off
 /// mid-write never leaves a runs.csv that looks finished.

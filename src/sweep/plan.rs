@@ -4,12 +4,11 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::sim::scenario::Scenario;
+use crate::sim::scenario::{Scenario, SweepSpec};
 
 use super::flight::Prepared;
 use super::meta::{Shard, SweepMeta};
 use super::row::fixed;
-use super::spec::SweepSpec;
 use super::summary::{SweepSummary, wilson};
 
 /// Everything needed to fly a sweep (or one shard of it) and write its folder.
@@ -34,10 +33,9 @@ impl Plan {
         shard: Option<Shard>,
     ) -> Result<Self, String> {
         let scenario = Scenario::load(file).map_err(|e| e.to_string())?;
+        // The table as written was checked when the scenario loaded (its errors name the file
+        // and the key); what the command line adds is checked here.
         let table = scenario.sweep.clone().unwrap_or_default();
-        // The table as written first, so that its errors name the file and the key.
-        SweepSpec::from_table(&table)
-            .map_err(|m| format!("{}: key `sweep`: {m}", file.display()))?;
         let spec = SweepSpec::build(&table, runs, seed, vary)?;
         let base = scenario.param_set(extra).map_err(|e| e.to_string())?;
         let meta = SweepMeta::new(scenario_arg, &scenario, file, extra, &spec, shard)?;

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use super::meta::SweepMeta;
 use super::row::{RUN_RESULTS, Row, RunResult, fixed};
-use super::spec::{Dist, Vary};
+use crate::sim::scenario::{Dist, Vary};
 
 /// z of a two-sided 95 % interval.
 const Z95: f64 = 1.959_963_984_540_054;

@@ -1,8 +1,9 @@
 //! A scenario's checks: every value finite and in range, every step possible with what the
-//! scenario gives (a `fire` needs a target, a window and a launch point). The `[sweep]` table's
-//! words are the sweep's to check (`crate::sweep::Plan`).
+//! scenario gives (a `fire` needs a target, a window and a launch point), the `[sweep]` table's
+//! words (`SweepSpec`).
 
 use super::file::{Scenario, Step};
+use super::sweep_spec::SweepSpec;
 
 impl Scenario {
     pub(super) fn check(&self) -> Result<(), String> {
@@ -15,6 +16,9 @@ impl Scenario {
         };
         if self.params.is_empty() {
             return Err("key `params` = []: needs at least the base parameter file".into());
+        }
+        if let Some(sweep) = &self.sweep {
+            SweepSpec::from_table(sweep).map_err(|m| format!("key `sweep`: {m}"))?;
         }
         for (i, e) in self.events.iter().enumerate() {
             if !(e.at_s.is_finite() && e.at_s >= 0.0) {
@@ -292,13 +296,22 @@ mod tests {
     }
 
     #[test]
-    fn the_sweep_table_is_plain_data_here() {
-        // Its words are the sweep's to check (`crate::sweep::Plan`); the scenario flies.
+    fn a_bad_sweep_table_is_refused_at_load() {
         let mut s = good();
         s.sweep = Some(SweepTable {
             runs: Some(3),
             seed: None,
             vary: vec!["NOT_A_PARAMETER=uniform:0:1".into()],
+        });
+        let err = s.check().unwrap_err();
+        assert!(
+            err.starts_with("key `sweep`: --vary NOT_A_PARAMETER=uniform:0:1: unknown parameter"),
+            "{err}"
+        );
+        s.sweep = Some(SweepTable {
+            runs: Some(3),
+            seed: None,
+            vary: vec!["SIM_WIND_SPD=uniform:0:8".into()],
         });
         assert_eq!(s.check(), Ok(()));
     }

@@ -6,12 +6,14 @@
 //!
 //! The rooms: `file.rs` (the file's schema and loading, the building it describes),
 //! `check.rs` (every value and step checked at load), `run.rs` (the step runner), `summary.rs`
-//! (what a run measured and its report).
+//! (what a run measured and its report), `sweep_spec.rs` (the `[sweep]` table's and `--vary`'s
+//! words, checked against the registry).
 
 mod check;
 mod file;
 mod run;
 mod summary;
+mod sweep_spec;
 
 pub use file::{
     Point, Scenario, ScenarioError, ScheduledEvent, Start, Step, SweepTable, Window, facade_of,
@@ -19,3 +21,4 @@ pub use file::{
 };
 pub use run::run;
 pub use summary::{LaunchReport, StepReport, Summary};
+pub use sweep_spec::{Dist, SweepSpec, Vary};

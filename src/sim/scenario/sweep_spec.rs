@@ -1,5 +1,7 @@
 //! What a sweep varies: `NAME=DIST` as given on the command line (`--vary`) or in a scenario's
-//! `[sweep]` table, checked against the parameter registry before anything flies.
+//! `[sweep]` table, checked against the parameter registry before anything flies. The scenario
+//! file owns the `[sweep]` table, so its words are parsed and checked here, when the scenario
+//! loads; `crate::sweep` flies what they say.
 //!
 //! NAME is a MAVLink name (value in MAVLink units, e.g. `WPNAV_SPEED` in cm/s) or a file key
 //! (value in file units). DIST is
@@ -16,7 +18,7 @@
 
 use crate::params::{Key, PARAMS, ParamSet, VehicleConfig, linked, resolve};
 
-use crate::sim::scenario::SweepTable;
+use super::file::SweepTable;
 
 /// Runs when neither `--runs` nor `[sweep] runs` says.
 pub const DEFAULT_RUNS: u64 = 100;
