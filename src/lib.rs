@@ -3,6 +3,7 @@
 
 pub mod builtin;
 pub mod control;
+pub mod dataflash;
 pub mod debrief;
 pub mod dynamics;
 pub mod estimator;

@@ -67,6 +67,45 @@ fn accel(v: &Vector3<f64>, shot: &Shot) -> Vector3<f64> {
     Vector3::new(0.0, 0.0, shot.gravity) - air * (shot.drag_per_mass * air.norm())
 }
 
+/// One RK4 step of `STEP` on (position, velocity).
+fn rk4(p: &Vector3<f64>, v: &Vector3<f64>, shot: &Shot) -> (Vector3<f64>, Vector3<f64>) {
+    let k1v = accel(v, shot);
+    let k1p = *v;
+    let k2v = accel(&(v + k1v * (STEP / 2.0)), shot);
+    let k2p = v + k1v * (STEP / 2.0);
+    let k3v = accel(&(v + k2v * (STEP / 2.0)), shot);
+    let k3p = v + k2v * (STEP / 2.0);
+    let k4v = accel(&(v + k3v * STEP), shot);
+    let k4p = v + k3v * STEP;
+    (
+        p + (k1p + (k2p + k3p) * 2.0 + k4p) * (STEP / 6.0),
+        v + (k1v + (k2v + k3v) * 2.0 + k4v) * (STEP / 6.0),
+    )
+}
+
+/// The same flight as [`fly`] computes, sampled every `every_s` (a whole number of its 1 ms
+/// steps, at least one) from the muzzle until `until_s`, the ground or the time limit:
+/// (time since the muzzle s, position NED m, velocity NED m/s). For logs and plots.
+pub fn sample_flight(
+    shot: &Shot,
+    until_s: f64,
+    every_s: f64,
+) -> Vec<(f64, Vector3<f64>, Vector3<f64>)> {
+    let every = ((every_s / STEP).round() as usize).max(1);
+    let end = until_s.min(MAX_FLIGHT);
+    let (mut p, mut v) = (shot.position, shot.velocity);
+    let mut samples = vec![(0.0, p, v)];
+    let mut step = 0usize;
+    while (step as f64 + 1.0) * STEP <= end + 1e-12 && p.z < 0.0 {
+        (p, v) = rk4(&p, &v, shot);
+        step += 1;
+        if step.is_multiple_of(every) && p.z < 0.0 {
+            samples.push((step as f64 * STEP, p, v));
+        }
+    }
+    samples
+}
+
 /// Signed distance of `p` in front of the wall (positive on the vehicle's side).
 fn in_front(facade: &Facade, p: &Vector3<f64>) -> f64 {
     (p - facade.point).dot(&facade.normal)
@@ -76,17 +115,7 @@ fn in_front(facade: &Facade, p: &Vector3<f64>) -> f64 {
 pub fn fly(shot: &Shot, facade: &Facade) -> Impact {
     let (mut p, mut v, mut t) = (shot.position, shot.velocity, 0.0);
     while t < MAX_FLIGHT {
-        // RK4 on (p, v).
-        let k1v = accel(&v, shot);
-        let k1p = v;
-        let k2v = accel(&(v + k1v * (STEP / 2.0)), shot);
-        let k2p = v + k1v * (STEP / 2.0);
-        let k3v = accel(&(v + k2v * (STEP / 2.0)), shot);
-        let k3p = v + k2v * (STEP / 2.0);
-        let k4v = accel(&(v + k3v * STEP), shot);
-        let k4p = v + k3v * STEP;
-        let p_next = p + (k1p + (k2p + k3p) * 2.0 + k4p) * (STEP / 6.0);
-        let v_next = v + (k1v + (k2v + k3v) * 2.0 + k4v) * (STEP / 6.0);
+        let (p_next, v_next) = rk4(&p, &v, shot);
         let (d0, d1) = (in_front(facade, &p), in_front(facade, &p_next));
         if d0 > 0.0 && d1 <= 0.0 {
             // Crossed the wall within this step: interpolate to the crossing.
@@ -149,6 +178,30 @@ mod tests {
             window_width: 1.2,
             window_height: 1.0,
         }
+    }
+
+    #[test]
+    fn sampled_flight_follows_the_parabola_up_to_the_wall() {
+        let shot = Shot {
+            position: Vector3::new(-27.0, 0.0, -32.0),
+            velocity: Vector3::new(30.0, 0.0, 0.0),
+            drag_per_mass: 0.0,
+            wind: Vector3::zeros(),
+            gravity: 9.80665,
+        };
+        let hit = fly(&shot, &wall());
+        let samples = sample_flight(&shot, hit.time, 0.02);
+        // 1 s to the wall: the muzzle and a sample every 20 ms up to it.
+        assert_eq!(samples.len(), 51, "{}", samples.len());
+        for (t, p, v) in &samples {
+            assert!((p.x - (-27.0 + 30.0 * t)).abs() < 1e-9, "{t}: {p}");
+            assert!(
+                (p.z - (-32.0 + 0.5 * 9.80665 * t * t)).abs() < 1e-9,
+                "{t}: {p}"
+            );
+            assert!((v.z - 9.80665 * t).abs() < 1e-9);
+        }
+        assert!(samples.last().unwrap().0 <= hit.time + 1e-9);
     }
 
     #[test]

@@ -11,5 +11,6 @@ pub use registry::{Key, LINKED, PARAMS, ParamDef, index_of, index_of_mav_name, l
 pub use set::{ParamSet, format_number, markdown_table};
 pub use vehicle::{
     AutopilotConfig, BatteryConfig, EkfFailsafeAction, FailsafeAction, FailsafeConfig, FenceConfig,
-    LandingConfig, LauncherConfig, PilotConfig, RocketConfig, SimConfig, SimFaults, VehicleConfig,
+    LandingConfig, LauncherConfig, LogConfig, PilotConfig, RocketConfig, SimConfig, SimFaults,
+    VehicleConfig,
 };

@@ -266,6 +266,8 @@ registry! {
     FENCE_RADIUS_M,                   "fence.radius_m",                   "FENCE_RADIUS",       1.0, "m",          30.0, ZERO_OK,      10000.0, "circle fence radius around home (FENCE_RADIUS)";
     FENCE_ALT_MAX_M,                  "fence.alt_max_m",                  "FENCE_ALT_MAX",      1.0, "m",          10.0, ZERO_OK,       1000.0, "altitude fence above home (FENCE_ALT_MAX)";
     FENCE_MARGIN_M,                   "fence.margin_m",                   "FENCE_MARGIN",       1.0, "m",           1.0, ZERO_OK,         10.0, "guided targets must stay this far inside the fence (FENCE_MARGIN)";
+    LOG_BITMASK,                      "log.bitmask",                      "LOG_BITMASK",        1.0, "",            0.0, ZERO_OK,    4194303.0, "what the DataFlash log records, ArduCopter's bits: 0 fast attitude (ANG, RATE at 400 Hz), 1 medium attitude (10 Hz), 2 GPS, 4 CTUN, 5 PSC, 6 RCIN, 7 IMU and BARO, 8 CMD, 9 BAT, 10 RCOU, 13 MAG, 18 fast IMU; 3, 11, 12, 15, 17, 19-21 accepted, no effect in simulation (0: no log)";
+    LOG_DISARMED,                     "log.disarmed",                     "LOG_DISARMED",       1.0, "",            0.0, ZERO_OK,          3.0, "log while disarmed: 0 no (a log starts at arming), 1 yes, 2 yes (no USB here), 3 yes, and a log of a vehicle that never armed is discarded";
 }
 
 /// Index of the parameter named `name` on MAVLink.

@@ -190,6 +190,18 @@ pub struct RocketConfig {
     pub drag_per_mass: f64,
 }
 
+/// What the DataFlash log records (ArduCopter's LOG_BITMASK and LOG_DISARMED).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogConfig {
+    /// LOG_BITMASK, ArduCopter's bits (0: no log at all).
+    pub bitmask: u32,
+    /// LOG_DISARMED 1, 2 or 3: log while disarmed too.
+    pub while_disarmed: bool,
+    /// LOG_DISARMED 3: the log of a vehicle that never armed is discarded (by whoever keeps
+    /// the files).
+    pub discard_unarmed: bool,
+}
+
 /// Everything one vehicle is configured with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VehicleConfig {
@@ -209,6 +221,7 @@ pub struct VehicleConfig {
     pub sensors: SensorConfig,
     pub estimator: EstimatorConfig,
     pub faults: SimFaults,
+    pub log: LogConfig,
 }
 
 impl VehicleConfig {
@@ -238,6 +251,7 @@ impl VehicleConfig {
         let battery = battery_config(p)?;
         let rocket = rocket_config(p);
         let launcher = launcher_config(p, &rocket, &airframe)?;
+        let log = log_config(p)?;
         Ok(Self {
             pilot,
             failsafe,
@@ -255,6 +269,7 @@ impl VehicleConfig {
             sensors,
             estimator,
             faults,
+            log,
         })
     }
 
@@ -658,6 +673,15 @@ fn sensor_config(p: &ParamSet) -> Result<SensorConfig, ParamError> {
             failed: flag(Key::SENSORS_MAG1_FAIL)?,
         },
         seed: whole(p, Key::SENSORS_SEED)? as u64,
+    })
+}
+
+fn log_config(p: &ParamSet) -> Result<LogConfig, ParamError> {
+    let disarmed = whole(p, Key::LOG_DISARMED)?;
+    Ok(LogConfig {
+        bitmask: whole(p, Key::LOG_BITMASK)? as u32,
+        while_disarmed: disarmed != 0,
+        discard_unarmed: disarmed == 3,
     })
 }
 

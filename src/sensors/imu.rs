@@ -81,6 +81,11 @@ impl Imu {
         self.healthy.0
     }
 
+    /// The last sample delivered (None while the IMU is off).
+    pub fn last(&self) -> Option<&ImuSample> {
+        self.last.as_ref()
+    }
+
     /// This step's sample; None when the gyro or accelerometer is off (no inertial data).
     /// `motors` is the fastest rotor's speed as a fraction of the largest.
     pub fn sample(

@@ -48,6 +48,11 @@ impl Mag {
         !self.config.failed && self.last.is_some()
     }
 
+    /// The last reading delivered, body FRD, milligauss (None while the compass is off).
+    pub fn last(&self) -> Option<&Vector3<f64>> {
+        self.last.as_ref()
+    }
+
     /// The Earth's field in NED (what the estimator compares a reading with), milligauss.
     pub fn earth_field() -> Vector3<f64> {
         EARTH_FIELD

@@ -124,6 +124,16 @@ impl Sensors {
         self.baro.last()
     }
 
+    /// The IMU's sample of the last step (None while it is off).
+    pub fn last_imu(&self) -> Option<&ImuSample> {
+        self.imu.last()
+    }
+
+    /// The compass's last reading, body FRD, milligauss.
+    pub fn last_mag(&self) -> Option<&Vector3<f64>> {
+        self.mag.last()
+    }
+
     /// Whether each sensor is delivering (for SYS_STATUS health).
     pub fn health(&self) -> SensorHealth {
         SensorHealth {

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 
 use super::world::World;
 use crate::control::Estimate;
-use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, fly, separate};
+use crate::dynamics::{BodyState, Facade, Impact, Outcome, Rocket, Shot, fly, separate};
 use crate::faults::{InjectedFaults, SensorFault};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
 use crate::time::SimTime;
@@ -57,6 +57,8 @@ pub struct FiredRound {
     pub tilt: f64,
     /// None when no facade is defined (the shot is not scored).
     pub impact: Option<Impact>,
+    /// The rocket as it left the muzzle (what its flight was computed from).
+    pub shot: Shot,
 }
 
 /// Battery state (a simple coulomb counter).
@@ -331,13 +333,6 @@ impl SimVehicle {
 
     fn try_fire(&mut self) -> Result<FiredRound, Refusal> {
         let truth = *self.world.plant().state();
-        let fired = FiredRound {
-            round: 0,
-            position: truth.position,
-            speed: truth.velocity.norm(),
-            tilt: (truth.attitude * Vector3::z()).z.clamp(-1.0, 1.0).acos(),
-            impact: None,
-        };
         let estimate = self.world.estimate();
         let range = self
             .facade
@@ -347,6 +342,14 @@ impl SimVehicle {
             .world
             .fire()
             .map_err(|e| Refusal(format!("Fire: {e}")))?;
+        let fired = FiredRound {
+            round,
+            position: truth.position,
+            speed: truth.velocity.norm(),
+            tilt: (truth.attitude * Vector3::z()).z.clamp(-1.0, 1.0).acos(),
+            impact: None,
+            shot,
+        };
         let loaded = self.autopilot.launcher().loaded();
         self.autopilot.notify(
             Severity::Notice,
@@ -373,7 +376,6 @@ impl SimVehicle {
             );
         }
         Ok(FiredRound {
-            round,
             impact: self.facade.and(self.last_impact),
             ..fired
         })
@@ -434,6 +436,26 @@ impl SimVehicle {
 
     pub fn param_count(&self) -> usize {
         PARAMS.len()
+    }
+
+    /// The parameters as the vehicle's files set them, before changes made since (the
+    /// defaults a DataFlash log's PARM rows carry).
+    pub fn default_params(&self) -> &ParamSet {
+        &self.base
+    }
+
+    /// ArduCopter output `output`'s PWM, µs: 1000 at rest, 2000 at the largest rotor speed on
+    /// a motor (QUAD/X order), 1000 on an output that is not a motor.
+    pub fn output_pwm(&self, output: u8) -> u16 {
+        let spinning = self.world.is_armed() || self.world.motor_test_running();
+        match crate::frames::rotor_of_arducopter_output(output) {
+            Some(r) if spinning => {
+                let w = self.world.plant().state().rotor_speed[r];
+                let fraction = (w / self.config.airframe.omega_max).clamp(0.0, 1.0);
+                (1000.0 + 1000.0 * fraction).round() as u16
+            }
+            _ => 1000,
+        }
     }
 
     /// Limits horizontal speed (DO_CHANGE_SPEED), m/s.

@@ -104,6 +104,8 @@ pub struct Autopilot {
     auto: AutoRun,
     actions: Vec<Action>,
     events: Vec<Event>,
+    /// Events queued since the vehicle started (observers that do not take them count them).
+    events_said: u64,
 }
 
 /// Events kept at most (a slow reader must not make the queue grow without bound).
@@ -144,6 +146,7 @@ impl Autopilot {
             auto: AutoRun::new(Default::default()),
             actions: Vec::new(),
             events: Vec::new(),
+            events_said: 0,
         }
     }
 
@@ -250,7 +253,19 @@ impl Autopilot {
                 severity,
                 text: text.into(),
             });
+            self.events_said += 1;
         }
+    }
+
+    /// Events queued and not yet taken, oldest first (for observers that must not take them:
+    /// the newest `events_said() − n` of them are the ones since an observer saw `n`).
+    pub fn pending_events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// How many events have been queued since the vehicle started.
+    pub fn events_said(&self) -> u64 {
+        self.events_said
     }
 
     /// Switches mode. Entering a mode starts from where the vehicle is.
