@@ -640,3 +640,105 @@ fn the_same_flight_gives_the_same_bytes() {
     assert!(!a.is_empty());
     assert_eq!(a, b);
 }
+
+/// A mission item at `north`, `east` m from home, `alt` m above it.
+fn item(
+    command: u16,
+    north: f64,
+    east: f64,
+    alt: f32,
+) -> firedrone_sitl::mavlink::mission::WireItem {
+    let g = firedrone_sitl::vehicle::LocalFrame { origin: HOME }
+        .to_geo(&Vector3::new(north, east, 0.0));
+    firedrone_sitl::mavlink::mission::WireItem {
+        command,
+        frame: 3, // MAV_FRAME_GLOBAL_RELATIVE_ALT
+        autocontinue: 1,
+        params: [0.0; 4],
+        x: (g.lat_deg * 1e7).round() as i32,
+        y: (g.lon_deg * 1e7).round() as i32,
+        z: alt,
+    }
+}
+
+#[test]
+fn cmd_rows_list_the_mission_then_each_item_auto_starts() {
+    const WAYPOINT: u16 = 16;
+    const LAND: u16 = 21;
+    let items = vec![
+        item(WAYPOINT, 0.0, 0.0, 0.0),
+        item(WAYPOINT, 15.0, 0.0, 8.0),
+        item(WAYPOINT, 15.0, 10.0, 8.0),
+        item(LAND, 15.0, 10.0, 0.0),
+    ];
+    let mut f = Flight::new(&[]);
+    let plan = firedrone_sitl::mavlink::mission::plan_of(&items).unwrap();
+    f.v.autopilot_mut().set_mission(plan);
+    f.log.set_mission(&items);
+    f.run(2.0);
+    f.take_off(8.0);
+    f.set_mode(FlightMode::Auto);
+    f.run_until(120.0, |v| !v.autopilot().is_armed());
+    let (f, rows, _) = f.finish();
+    let start = named(&rows, "PARM")[0].time_us();
+    let cmds: Vec<(u64, f64, f64, f64)> = named(&rows, "CMD")
+        .iter()
+        .map(|r| (r.time_us(), r.get("CNum"), r.get("CId"), r.get("CTot")))
+        .collect();
+    // The whole mission when the log starts, then items 1, 2, 3 as AUTO starts them.
+    let at_start: Vec<f64> = cmds.iter().filter(|c| c.0 == start).map(|c| c.1).collect();
+    assert_eq!(at_start, vec![0.0, 1.0, 2.0, 3.0], "{cmds:?}");
+    let started: Vec<(f64, f64)> = cmds
+        .iter()
+        .filter(|c| c.0 > start)
+        .map(|c| (c.1, c.2))
+        .collect();
+    assert_eq!(
+        started,
+        vec![(1.0, 16.0), (2.0, 16.0), (3.0, 21.0)],
+        "{cmds:?}"
+    );
+    assert!(cmds.iter().all(|c| c.3 == 4.0));
+    let second = named(&rows, "CMD")[2];
+    assert!((second.get("Lat") - f64::from(items[1].x) * 1e-7).abs() < 1.5e-7);
+    assert!((second.get("Alt") - 8.0).abs() < 1e-6);
+    // AUTO entered when the GCS asked; each CMD row after it while in AUTO.
+    let auto_at = f
+        .modes
+        .iter()
+        .find(|(_, m)| *m == FlightMode::Auto)
+        .unwrap()
+        .0;
+    assert_eq!(cmds.iter().find(|c| c.0 > start).unwrap().0, auto_at);
+}
+
+#[test]
+fn a_gps_glitch_is_an_err_row_and_its_end_another() {
+    let mut f = Flight::new(&[]);
+    f.run(2.0);
+    f.take_off(5.0);
+    let key = Key::SENSORS_GPS1_GLITCH_X_DEG;
+    f.v.set_param(key.index(), 0.0005).unwrap();
+    f.run(3.0);
+    f.v.set_param(key.index(), 0.0).unwrap();
+    f.run(8.0);
+    let (_, rows, _) = f.finish();
+    let errs: Vec<(f64, f64)> = named(&rows, "ERR")
+        .iter()
+        .map(|r| (r.get("Subsys"), r.get("ECode")))
+        .collect();
+    let gps: Vec<f64> = errs.iter().filter(|e| e.0 == 11.0).map(|e| e.1).collect();
+    assert_eq!(gps.first(), Some(&2.0), "GPS_GLITCH: {errs:?}");
+    assert_eq!(gps.last(), Some(&0.0), "resolved: {errs:?}");
+    // The glitch's new value is logged when it changes.
+    let parm: Vec<f64> = named(&rows, "PARM")
+        .iter()
+        .filter(|r| r.cells["Name"] == Cell::Text("SIM_GPS1_GLTCH_X".into()))
+        .map(|r| r.get("Value"))
+        .collect();
+    assert_eq!(parm.len(), 3, "at the start, set, cleared: {parm:?}");
+    assert!(
+        (parm[1] - 0.0005).abs() < 1e-9 && parm[2] == 0.0,
+        "{parm:?}"
+    );
+}
