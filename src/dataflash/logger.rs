@@ -419,17 +419,12 @@ impl DataflashLogger {
     }
 
     fn put_rocket(&mut self, row: &RocketRow) {
-        let (p, vel) = (row.position, row.velocity);
-        let fields = [
+        let mut fields = vec![
             Field::Int(row.time.as_micros() as i64),
             Field::Int(i64::from(row.round)),
-            Field::Num(p.x),
-            Field::Num(p.y),
-            Field::Num(p.z),
-            Field::Num(vel.x),
-            Field::Num(vel.y),
-            Field::Num(vel.z),
         ];
+        fields.extend(records::xyz(&row.position));
+        fields.extend(records::xyz(&row.velocity));
         self.put(&msg::ROCK, &fields);
     }
 

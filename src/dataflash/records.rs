@@ -22,6 +22,11 @@ const GPS_EPOCH_UNIX_S: u64 = 315_964_800;
 const GPS_LEAP_S: u64 = 18;
 const WEEK_S: u64 = 604_800;
 
+/// A vector's three components as numbers.
+pub fn xyz(v: &Vector3<f64>) -> [Field<'static>; 3] {
+    [Field::Num(v.x), Field::Num(v.y), Field::Num(v.z)]
+}
+
 /// The first field of a timed message.
 pub fn time(v: &SimVehicle) -> Field<'static> {
     Field::Int(v.time().as_micros() as i64)
@@ -262,28 +267,24 @@ pub fn gps(v: &SimVehicle, unix_us: Option<u64>) -> Option<[Field<'static>; 15]>
 }
 
 /// IMU (AP_InertialSensor::Write_IMU): the sensor's last sample (None while it is off).
-pub fn imu(v: &SimVehicle) -> Option<[Field<'static>; 15]> {
+pub fn imu(v: &SimVehicle) -> Option<Vec<Field<'static>>> {
     let sensors = v.world().sensors();
     let s = sensors.last_imu()?;
     let health = sensors.health();
-    let rate_hz = (1e6 / v.config().sim.step_us as f64).round();
-    Some([
-        time(v),
-        Field::Int(0),
-        Field::Num(s.gyro.x),
-        Field::Num(s.gyro.y),
-        Field::Num(s.gyro.z),
-        Field::Num(s.accel.x),
-        Field::Num(s.accel.y),
-        Field::Num(s.accel.z),
+    let rate_hz = Field::Num((1e6 / v.config().sim.step_us as f64).round());
+    let mut fields = vec![time(v), Field::Int(0)];
+    fields.extend(xyz(&s.gyro));
+    fields.extend(xyz(&s.accel));
+    fields.extend([
         Field::Int(0),
         Field::Int(0),
         Field::Num(IMU_TEMPERATURE_C),
         Field::Int(i64::from(health.gyro)),
         Field::Int(i64::from(health.accel)),
-        Field::Num(rate_hz),
-        Field::Num(rate_hz),
-    ])
+        rate_hz,
+        rate_hz,
+    ]);
+    Some(fields)
 }
 
 /// ISA pressure (Pa) and temperature (°C) at `alt_m` above mean sea level.
@@ -314,24 +315,15 @@ pub fn baro(v: &SimVehicle) -> [Field<'static>; 10] {
 }
 
 /// MAG (AP_Logger::Write_Compass): the compass's last reading, Gauss; no offsets.
-pub fn mag(v: &SimVehicle) -> Option<[Field<'static>; 13]> {
+pub fn mag(v: &SimVehicle) -> Option<Vec<Field<'static>>> {
     let sensors = v.world().sensors();
     let m = sensors.last_mag()? * 1e-3;
-    Some([
-        time(v),
-        Field::Int(0),
-        Field::Num(m.x),
-        Field::Num(m.y),
-        Field::Num(m.z),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Int(i64::from(sensors.health().mag)),
-        Field::Num(v.time().as_secs_f64()),
-    ])
+    let mut fields = vec![time(v), Field::Int(0)];
+    fields.extend(xyz(&m));
+    fields.extend([Field::Num(0.0); 6]);
+    fields.push(Field::Int(i64::from(sensors.health().mag)));
+    fields.push(Field::Num(v.time().as_secs_f64()));
+    Some(fields)
 }
 
 /// RCIN: the pilot's sticks as the RC channels 1-4 (RCMAP's defaults: roll, pitch, throttle,
@@ -382,27 +374,22 @@ pub fn bat(v: &SimVehicle, energy_j: f64) -> Option<[Field<'static>; 9]> {
 
 /// XKF1 (NavEKF3 core 0's outputs): the estimator's attitude, velocity and position from the
 /// origin; no gyro bias is estimated (0).
-pub fn xkf1(v: &SimVehicle) -> [Field<'static>; 16] {
+pub fn xkf1(v: &SimVehicle) -> Vec<Field<'static>> {
     let e = v.estimate();
     let (r, p, y) = euler_deg(&e.attitude);
-    [
+    let mut fields = vec![
         time(v),
         Field::Int(0),
         Field::Num(r),
         Field::Num(p),
         Field::Num(y),
-        Field::Num(e.velocity.x),
-        Field::Num(e.velocity.y),
-        Field::Num(e.velocity.z),
-        Field::Num(e.velocity.z),
-        Field::Num(e.position.x),
-        Field::Num(e.position.y),
-        Field::Num(e.position.z),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(0.0),
-        Field::Num(v.autopilot().frame().origin.alt_m),
-    ]
+    ];
+    fields.extend(xyz(&e.velocity));
+    fields.push(Field::Num(e.velocity.z));
+    fields.extend(xyz(&e.position));
+    fields.extend([Field::Num(0.0); 3]);
+    fields.push(Field::Num(v.autopilot().frame().origin.alt_m));
+    fields
 }
 
 /// SIM (SITL::Log_Write_SIMSTATE): the true attitude, altitude above sea level and position.
