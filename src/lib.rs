@@ -4,6 +4,7 @@
 pub mod ardupilot_json;
 pub mod builtin;
 pub mod control;
+pub mod dataflash;
 pub mod debrief;
 pub mod dynamics;
 pub mod estimator;

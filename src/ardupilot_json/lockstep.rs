@@ -24,7 +24,8 @@ pub enum Event {
     /// The trigger fired: the round and its score, or why nothing left the tube.
     Fire {
         frame_count: u32,
-        attempt: FireAttempt,
+        /// Boxed: a fired round carries its shot, much larger than a restart.
+        attempt: Box<FireAttempt>,
     },
     /// ArduPilot started again (its frame count went back): the world was reset.
     Restart { last_frame: u32, frame_count: u32 },
@@ -144,7 +145,7 @@ impl PhysicsCore {
             let attempt = self.world.fire();
             self.push_event(Event::Fire {
                 frame_count: packet.frame_count,
-                attempt,
+                attempt: Box::new(attempt),
             });
         }
         let omega_max = self.world.config().airframe.omega_max;

@@ -20,4 +20,7 @@ pub mod tlog;
 
 pub use endpoint::{MavlinkVehicle, Outgoing};
 pub use outbox::LinkId;
+/// A mission item as the wire carried it (what DataFlash CMD rows log), and the autopilot's
+/// plan made from such items.
+pub use services::mission::{WireItem, plan_of as mission_plan_of};
 pub use services::signing::{self, LinkInfo};

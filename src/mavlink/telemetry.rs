@@ -5,7 +5,6 @@ use nalgebra::Vector3;
 
 use crate::control::{Setpoint, heading_of};
 use crate::dynamics::Outcome;
-use crate::frames::rotor_of_arducopter_output;
 use crate::mavlink::dialect::*;
 use crate::mavlink::identity::{FLIGHT_SW_VERSION, arducopter_mode_number};
 use crate::sim::SimVehicle;
@@ -360,13 +359,7 @@ fn global_position_int(v: &SimVehicle) -> MavMessage {
 /// Rotor speeds as PWM, in ArduCopter's QUAD/X output order, as QGroundControl and log readers
 /// expect.
 fn servo_output_raw(v: &SimVehicle) -> MavMessage {
-    let w = v.world().plant().state().rotor_speed;
-    let wmax = v.config().airframe.omega_max;
-    let spinning = v.world().is_armed() || v.world().motor_test_running();
-    let pwm = |output: u8| match rotor_of_arducopter_output(output) {
-        Some(r) if spinning => (1000.0 + 1000.0 * (w[r] / wmax).clamp(0.0, 1.0)).round() as u16,
-        _ => 1000,
-    };
+    let pwm = |output: u8| v.output_pwm(output);
     MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
         time_usec: v.time().as_micros() as u32,
         servo1_raw: pwm(1),

@@ -119,6 +119,7 @@ impl ExternalWorld {
             speed: truth.velocity.norm(),
             tilt: truth.tilt(),
             impact: self.facade.map(|facade| fly(&shot, &facade)),
+            shot,
         })
     }
 

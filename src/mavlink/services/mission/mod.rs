@@ -20,8 +20,8 @@ use crate::vehicle::{FlightMode, MissionState, Severity};
 mod items;
 mod protocol;
 
-pub use items::UnknownItem;
-use items::{ItemError, StoredMission, WireItem, plan_of, wire_of_float, wire_of_int};
+use items::{ItemError, StoredMission, wire_of_float, wire_of_int};
+pub use items::{UnknownItem, WireItem, plan_of};
 use protocol::{MissionProtocol, Reply, mission_ack};
 
 #[derive(Clone, Debug, Default)]
