@@ -2,6 +2,7 @@
 //! "The dynamic model of a high-rise firefighting drone". See ARCHITECTURE.md for the map.
 
 pub mod builtin;
+pub mod camera;
 pub mod control;
 pub mod debrief;
 pub mod dynamics;

@@ -18,7 +18,7 @@ pub use environment::{Environment, GROUND_DOWN_M};
 pub use launch::{LaunchPulse, Rocket, Separation, SeparationError, separate};
 pub use plant::{Accelerations, Plant};
 pub use rigid_body::rotor_wrench;
-pub use rocket_flight::{Facade, Impact, Outcome, Shot, fly};
+pub use rocket_flight::{Facade, Impact, InFlight, Outcome, Shot, fly, in_flight};
 pub use state::{BodyState, ExternalWrench};
 pub use turbulence::{DrydenScales, MIN_AIRSPEED};
 pub use wind::{TURBULENCE_TICK_US, Wind, WindConfig, WindProfile};

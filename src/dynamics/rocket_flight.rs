@@ -72,10 +72,57 @@ fn in_front(facade: &Facade, p: &Vector3<f64>) -> f64 {
     (p - facade.point).dot(&facade.normal)
 }
 
-/// Flies `shot` until it meets `facade` or the ground (z = 0).
-pub fn fly(shot: &Shot, facade: &Facade) -> Impact {
-    let (mut p, mut v, mut t) = (shot.position, shot.velocity, 0.0);
-    while t < MAX_FLIGHT {
+/// How one integration step ended the flight, if it did: the fraction of the step at which.
+#[derive(Clone, Copy, Debug)]
+enum StepEnd {
+    Wall(f64),
+    Ground(f64),
+}
+
+/// One integration step of a flight: from `from` at `start` to `to` one `STEP` later.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    start: f64,
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+    from_velocity: Vector3<f64>,
+    to_velocity: Vector3<f64>,
+    end: Option<StepEnd>,
+}
+
+/// The flight step by step, ending with the step that reaches the wall or the ground, or at
+/// `MAX_FLIGHT`. `fly` and `in_flight` both walk it, so the rocket drawn in flight is the one
+/// the scorer flew.
+struct Flight<'a> {
+    shot: &'a Shot,
+    facade: &'a Facade,
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    t: f64,
+    ended: bool,
+}
+
+impl<'a> Flight<'a> {
+    fn new(shot: &'a Shot, facade: &'a Facade) -> Self {
+        Self {
+            shot,
+            facade,
+            p: shot.position,
+            v: shot.velocity,
+            t: 0.0,
+            ended: false,
+        }
+    }
+}
+
+impl Iterator for Flight<'_> {
+    type Item = Segment;
+
+    fn next(&mut self) -> Option<Segment> {
+        if self.ended || self.t >= MAX_FLIGHT {
+            return None;
+        }
+        let (p, v, shot) = (self.p, self.v, self.shot);
         // RK4 on (p, v).
         let k1v = accel(&v, shot);
         let k1p = v;
@@ -87,34 +134,59 @@ pub fn fly(shot: &Shot, facade: &Facade) -> Impact {
         let k4p = v + k3v * STEP;
         let p_next = p + (k1p + (k2p + k3p) * 2.0 + k4p) * (STEP / 6.0);
         let v_next = v + (k1v + (k2v + k3v) * 2.0 + k4v) * (STEP / 6.0);
-        let (d0, d1) = (in_front(facade, &p), in_front(facade, &p_next));
-        if d0 > 0.0 && d1 <= 0.0 {
-            // Crossed the wall within this step: interpolate to the crossing.
-            let f = d0 / (d0 - d1);
-            let hit = p + (p_next - p) * f;
-            return score(facade, hit, t + STEP * f);
-        }
-        if p_next.z >= 0.0 {
-            let f = if p_next.z > p.z {
+        let (d0, d1) = (in_front(self.facade, &p), in_front(self.facade, &p_next));
+        let end = if d0 > 0.0 && d1 <= 0.0 {
+            // Crossed the wall within this step.
+            Some(StepEnd::Wall(d0 / (d0 - d1)))
+        } else if p_next.z >= 0.0 {
+            Some(StepEnd::Ground(if p_next.z > p.z {
                 -p.z / (p_next.z - p.z)
             } else {
                 1.0
-            };
-            return Impact {
-                outcome: Outcome::HitGround,
-                point: p + (p_next - p) * f,
-                time: t + STEP * f,
-                miss_distance: None,
-            };
+            }))
+        } else {
+            None
+        };
+        let segment = Segment {
+            start: self.t,
+            from: p,
+            to: p_next,
+            from_velocity: v,
+            to_velocity: v_next,
+            end,
+        };
+        self.ended = end.is_some();
+        self.p = p_next;
+        self.v = v_next;
+        self.t += STEP;
+        Some(segment)
+    }
+}
+
+/// Flies `shot` until it meets `facade` or the ground (z = 0).
+pub fn fly(shot: &Shot, facade: &Facade) -> Impact {
+    let (mut point, mut time) = (shot.position, 0.0);
+    for s in Flight::new(shot, facade) {
+        match s.end {
+            // Interpolated to the crossing.
+            Some(StepEnd::Wall(f)) => {
+                return score(facade, s.from + (s.to - s.from) * f, s.start + STEP * f);
+            }
+            Some(StepEnd::Ground(f)) => {
+                return Impact {
+                    outcome: Outcome::HitGround,
+                    point: s.from + (s.to - s.from) * f,
+                    time: s.start + STEP * f,
+                    miss_distance: None,
+                };
+            }
+            None => (point, time) = (s.to, s.start + STEP),
         }
-        p = p_next;
-        v = v_next;
-        t += STEP;
     }
     Impact {
         outcome: Outcome::Missed,
-        point: p,
-        time: t,
+        point,
+        time,
         miss_distance: None,
     }
 }
@@ -134,6 +206,41 @@ fn score(facade: &Facade, hit: Vector3<f64>, time: f64) -> Impact {
         time,
         miss_distance: Some((u * u + w * w).sqrt()),
     }
+}
+
+/// Where a rocket is at one moment of its flight.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InFlight {
+    /// NED, m.
+    pub position: Vector3<f64>,
+    /// NED, m/s.
+    pub velocity: Vector3<f64>,
+}
+
+/// The rocket of `shot` at `t` seconds after it left the muzzle, along the very integration
+/// `fly` scores (linear between its steps); None before launch and once it has reached the
+/// wall or the ground or flown `MAX_FLIGHT`. For drawing it (the camera); costs t / 1 ms steps.
+pub fn in_flight(shot: &Shot, facade: &Facade, t: f64) -> Option<InFlight> {
+    if t.is_nan() || t < 0.0 {
+        return None;
+    }
+    for s in Flight::new(shot, facade) {
+        let f = (t - s.start) / STEP;
+        let ends_at = match s.end {
+            Some(StepEnd::Wall(e) | StepEnd::Ground(e)) => e,
+            None => 1.0,
+        };
+        if f <= ends_at {
+            return Some(InFlight {
+                position: s.from + (s.to - s.from) * f,
+                velocity: s.from_velocity + (s.to_velocity - s.from_velocity) * f,
+            });
+        }
+        if s.end.is_some() {
+            return None;
+        }
+    }
+    None
 }
 
 #[cfg(test)]
