@@ -252,18 +252,30 @@ fn draw_scene<P: Palette>(
             let blocks = culling.blocks_over(&tile);
             let sheets = culling.sheets_over(&tile);
             let candidate = |k: usize| blocks & (1 << k) != 0;
-            let corners = [
+            let corner_hits = [
                 (tx, ty),
                 (x_end - 1, ty),
                 (tx, y_end - 1),
                 (x_end - 1, y_end - 1),
             ]
-            .map(|(x, y)| rays.trace_among(ray(x, y), candidate).surface);
+            .map(|(x, y)| {
+                let d = ray(x, y);
+                (d, rays.trace_among(d, candidate))
+            });
+            let corners = corner_hits.map(|(_, hit)| hit.surface);
             let alone = match corners[0] {
                 Surface::Sky | Surface::Ground => blocks == 0,
                 Surface::Face { block, .. } => blocks == 1 << block,
             };
             let whole = (alone && corners.iter().all(|&c| c == corners[0])).then_some(corners[0]);
+            // A tile of plain wall has one colour: worked out once.
+            let plain = match whole {
+                Some(Surface::Face { block, face }) => {
+                    let points = corner_hits.map(|(d, hit)| rays.origin + d * hit.t);
+                    surface::plain_wall(rays, moment, palette, block, face, &points)
+                }
+                _ => None,
+            };
             for y in ty..y_end {
                 let row = &mut image.row_mut(y)[tx as usize * 3..x_end as usize * 3];
                 for (i, out) in row.chunks_exact_mut(3).enumerate() {
@@ -272,7 +284,7 @@ fn draw_scene<P: Palette>(
                         Some(surface) => rays.hit_on(surface, d),
                         None => rays.trace_among(d, candidate),
                     };
-                    let value = shade(rays, moment, palette, d, hit, hazing(hit.t), sheets);
+                    let value = shade(rays, moment, palette, d, hit, plain, hazing(hit.t), sheets);
                     out.copy_from_slice(&palette.rgb(value));
                 }
             }
@@ -280,20 +292,26 @@ fn draw_scene<P: Palette>(
     }
 }
 
-/// The value of one pixel: its surface in `palette`, hazed by its distance (`haze_share`,
-/// `hazing(hit.t)`), behind the smoke of the `sheets` that may be over it.
+/// The value of one pixel: its surface in `palette` (`plain` when the tile's is known),
+/// hazed by its distance (`haze_share`, `hazing(hit.t)`), behind the smoke of the `sheets`
+/// that may be over it.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn shade<P: Palette>(
     rays: &Rays,
     moment: &Moment,
     palette: &P,
     d: V3,
     hit: Hit,
+    plain: Option<P::Value>,
     haze_share: f32,
     sheets: [bool; surface::SHEETS],
 ) -> P::Value {
     let haze = palette.haze();
-    let mut value = surface::surface(rays, moment, palette, d, hit);
+    let mut value = match plain {
+        Some(v) => v,
+        None => surface::surface(rays, moment, palette, d, hit),
+    };
     if hit.t.is_finite() {
         value = palette.blend(value, haze, haze_share);
     }

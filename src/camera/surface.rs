@@ -199,6 +199,71 @@ fn facade<P: Palette>(rays: &Rays, m: &Moment, palette: &P, k: usize, face: u8, 
     palette.facade(s.kind, part, b.light[usize::from(face)], warmth, scorch)
 }
 
+/// The colour of a tile of face `face` of block `k` whose corners (`corners`, local frame)
+/// all lie in one cell's plain wall: clear of its window and floor lines, of the fire's
+/// warmth and of every scorch mark, so that every pixel of the tile gets this very value from
+/// `facade`. None when the tile may hold anything else. (The tile's points lie in the convex
+/// hull of its corners' on the face; a centimetre's margin covers rounding.)
+pub(crate) fn plain_wall<P: Palette>(
+    rays: &Rays,
+    m: &Moment,
+    palette: &P,
+    k: u8,
+    face: u8,
+    corners: &[V3; 4],
+) -> Option<P::Value> {
+    const MARGIN_M: f32 = 0.01;
+    if face >= 4 {
+        return None;
+    }
+    let (k, face_index) = (usize::from(k), usize::from(face));
+    let b = &rays.scene.blocks[k];
+    let (s, g) = (&b.skin, &b.grids[face_index]);
+    let (mut a0, mut a1, mut z0, mut z1) = (
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    );
+    for p in corners {
+        let along = if face < 2 { p.y } else { p.x };
+        (a0, a1) = (a0.min(along - MARGIN_M), a1.max(along + MARGIN_M));
+        (z0, z1) = (z0.min(p.z - MARGIN_M), z1.max(p.z + MARGIN_M));
+    }
+    let column = round((a0 - g.centre) * s.per_column);
+    let row = round((z0 - s.row_centre) * s.per_storey);
+    if round((a1 - g.centre) * s.per_column) != column
+        || round((z1 - s.row_centre) * s.per_storey) != row
+    {
+        return None;
+    }
+    let (ca, cz) = (g.centre + column * s.column, s.row_centre + row * s.storey);
+    let (hw, hh) = s.half_window;
+    let clear_of_window = a1 < ca - hw || a0 > ca + hw || z1 < cz - hh || z0 > cz + hh;
+    let clear_of_bands =
+        z0 > cz - s.storey / 2.0 + BAND_HALF_M && z1 < cz + s.storey / 2.0 - BAND_HALF_M;
+    if !(clear_of_window && clear_of_bands) {
+        return None;
+    }
+    if k == 0 && face == TARGET_FACE {
+        // Outside this box `warmth` is exactly 0.
+        let o = &rays.scene.opening;
+        let warm = a1 >= -o.half_width - WARM_REACH_M
+            && a0 <= o.half_width + WARM_REACH_M
+            && z1 >= o.centre_z - o.half_height - WARM_REACH_M / 1.5
+            && z0 <= o.centre_z + o.half_height + WARM_REACH_M / 0.6;
+        let scorched = m.wall_scorches.iter().any(|&(x, z)| {
+            let dx = (a0 - x).max(x - a1).max(0.0);
+            let dz = (z0 - z).max(z - z1).max(0.0);
+            dx * dx + dz * dz < WALL_SCORCH_M * WALL_SCORCH_M
+        });
+        if warm || scorched {
+            return None;
+        }
+    }
+    Some(palette.facade(s.kind, Part::Wall, b.light[face_index], 0.0, 0.0))
+}
+
 /// The fire seen in the open window; `s` across (−1..1), `v` up (−1..1) the opening.
 fn opening<P: Palette>(m: &Moment, palette: &P, s: f32, v: f32) -> P::Value {
     let r = (v + 1.0) / 2.0;
