@@ -3,6 +3,7 @@
 
 pub mod ardupilot_json;
 pub mod builtin;
+pub mod camera;
 pub mod control;
 pub mod dataflash;
 pub mod debrief;
