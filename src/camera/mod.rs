@@ -17,6 +17,7 @@ mod cull;
 mod effects;
 mod hud;
 mod image;
+mod material;
 mod noise;
 mod palette;
 mod projection;

@@ -8,7 +8,7 @@
 //! reach R ≥ 200 with B ≤ 90. The fire itself is kept well inside its range, since H.264
 //! shifts colours a little.
 
-use super::surface::{GroundKind, Part, Smoke};
+use super::material::{GroundKind, Part, Smoke};
 
 /// The fire-colour range (issue 17): what a person and a test call "fire" in the picture.
 pub fn is_fire_colour(rgb: [u8; 3]) -> bool {

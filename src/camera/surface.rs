@@ -4,6 +4,7 @@
 //! window.
 
 use super::noise::{floor, hash, noise, round};
+use super::material::{GroundKind, Part, Smoke};
 use super::palette::Palette;
 use super::scene::{Hit, ROOF_FACE, ROOF_MARGIN_M, Rays, SILL_MIN_M, Surface, TARGET_FACE};
 use super::vec3::V3;
@@ -93,26 +94,6 @@ impl Moment {
 
 /// The fire's pattern repeats after this many seconds (f32 keeps its precision below it).
 pub(crate) const PHASE_PERIOD_S: f64 = 4096.0;
-
-/// A part of a wall.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Part {
-    Wall,
-    /// A floor line between storeys.
-    Band,
-    Frame,
-    /// A closed window; `tint` in 0..1 picks how much light is behind it.
-    Glass {
-        tint: f32,
-    },
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum GroundKind {
-    Grass,
-    Pavement,
-    Road,
-}
 
 /// The width of a window's frame, m.
 const FRAME_M: f32 = 0.06;
@@ -355,16 +336,6 @@ fn line_cover(coord: f32, spacing: f32, width: f32, footprint: f32) -> f32 {
     let off = (coord / spacing - round(coord / spacing)).abs() * spacing;
     let wide = width.max(footprint);
     if off < wide / 2.0 { width / wide } else { 0.0 }
-}
-
-/// A sample of the smoke plume in front of a pixel: how opaque, and how high in the plume
-/// (0 at the window, 1 at its top) it is on the whole.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Smoke {
-    pub alpha: f32,
-    pub rise: f32,
-    /// The nearer sheet's ray parameter (its depth, for the haze).
-    pub t: f32,
 }
 
 /// The plume's height above the window, m.

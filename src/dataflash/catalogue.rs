@@ -6,6 +6,22 @@
 //! The ids are this log's own: ArduPilot numbers its messages per build and every reader takes
 //! them from the FMT rows, except FMT itself, which is always 128.
 
+/// The two sync bytes and the message id.
+pub const HEADER_LEN: usize = 3;
+
+/// Bytes one field of format character `c` takes (0: not a format character).
+pub const fn field_size(c: u8) -> usize {
+    match c {
+        b'b' | b'B' | b'M' => 1,
+        b'h' | b'H' | b'c' | b'C' => 2,
+        b'i' | b'I' | b'f' | b'e' | b'E' | b'L' | b'n' => 4,
+        b'd' | b'q' | b'Q' => 8,
+        b'N' => 16,
+        b'Z' | b'a' => 64,
+        _ => 0,
+    }
+}
+
 /// One message type: what its FMT and FMTU rows say.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MessageDef {
@@ -26,10 +42,10 @@ impl MessageDef {
     /// The record's length in bytes, header included (FMT's Length).
     pub const fn record_len(&self) -> usize {
         let f = self.format.as_bytes();
-        let mut n = super::encoder::HEADER_LEN;
+        let mut n = HEADER_LEN;
         let mut i = 0;
         while i < f.len() {
-            n += super::encoder::field_size(f[i]);
+            n += field_size(f[i]);
             i += 1;
         }
         n
@@ -157,7 +173,6 @@ pub fn multiplier(id: u8) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dataflash::encoder::field_size;
 
     #[test]
     fn every_message_is_well_formed() {

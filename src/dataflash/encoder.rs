@@ -7,25 +7,12 @@
 //! is stored divided by its FMTU multiplier (so `GMS`, an `I` with multiplier `C`, is given in
 //! seconds and stored in milliseconds), rounded and saturated for integer formats.
 
+pub use super::catalogue::{HEADER_LEN, field_size};
 use super::catalogue::{self, FMT, FMTU, MULT, MessageDef, UNIT};
 
-/// The two sync bytes and the message id.
-pub const HEADER_LEN: usize = 3;
+/// The two sync bytes every record starts with (then the message id).
 pub const HEAD_BYTE1: u8 = 0xA3;
 pub const HEAD_BYTE2: u8 = 0x95;
-
-/// Bytes one field of format character `c` takes (0: not a format character).
-pub const fn field_size(c: u8) -> usize {
-    match c {
-        b'b' | b'B' | b'M' => 1,
-        b'h' | b'H' | b'c' | b'C' => 2,
-        b'i' | b'I' | b'f' | b'e' | b'E' | b'L' | b'n' => 4,
-        b'd' | b'q' | b'Q' => 8,
-        b'N' => 16,
-        b'Z' | b'a' => 64,
-        _ => 0,
-    }
-}
 
 /// One field's value.
 #[derive(Clone, Copy, Debug, PartialEq)]
