@@ -178,6 +178,27 @@ pub struct LauncherConfig {
     pub servo_fire_pwm: u16,
 }
 
+impl LauncherConfig {
+    /// Why the steadiness interlocks refuse a launch at `speed` (m/s) and `tilt` (rad), or None
+    /// when the vehicle is steady enough. The launcher's refusal and a scenario's fire step
+    /// (which waits for this to be None) say the same words.
+    pub fn unsteady(&self, speed: f64, tilt: f64) -> Option<String> {
+        if speed > self.max_speed {
+            return Some(format!(
+                "moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
+                self.max_speed
+            ));
+        }
+        (tilt > self.max_tilt).then(|| {
+            format!(
+                "tilted {:.1} deg (LNCH_MAX_TILT {:.1})",
+                tilt.to_degrees(),
+                self.max_tilt.to_degrees()
+            )
+        })
+    }
+}
+
 /// One rocket and what firing it does (every round is alike).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RocketConfig {

@@ -1,5 +1,6 @@
 //! One run of a sweep: draw, fly headless, score → one [`Row`].
 
+use std::io::Write;
 use std::path::Path;
 
 use nalgebra::Vector3;
@@ -12,6 +13,9 @@ use crate::sim::scenario::{Scenario, Summary, run};
 use super::draw::{draws, run_seed};
 use super::row::{Row, q, q_opt};
 use crate::sim::scenario::SweepSpec;
+
+/// A `not_fired` row's reason when the run could not fly at all (the why is in `error`).
+const COULD_NOT_FLY: &str = "the run could not fly (see error)";
 
 /// A scenario made ready for a sweep: the spec checked against its parameters, and its
 /// events adjusted so that the draws hold from the start of every flight.
@@ -80,8 +84,14 @@ impl Prepared {
         self.spec.vary.iter().map(|v| v.name.clone()).collect()
     }
 
-    /// Flies run `run`. Never fails: a run that cannot fly is a row saying why.
+    /// Flies run `run_index`. Never fails: a run that cannot fly is a row saying why.
     pub fn fly(&self, run_index: u64) -> Row {
+        self.fly_logged(run_index, None::<&mut FlightLog<std::io::Sink>>)
+    }
+
+    /// Flies run `run_index` as [`Prepared::fly`] does, writing its flight log to `log` (`sweep
+    /// --run I`). The log is only written: the row is the same with it or without.
+    pub fn fly_logged<W: Write>(&self, run_index: u64, log: Option<&mut FlightLog<W>>) -> Row {
         let seed = run_seed(self.spec.seed, run_index);
         let values = draws(&self.spec, run_index);
         let mut row = Row::new(run_index, seed, values.clone());
@@ -102,14 +112,11 @@ impl Prepared {
             });
         if let Err(e) = set {
             row.error = e;
+            row.not_fired_reason = COULD_NOT_FLY.into();
             return row;
         }
         let flown = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run(
-                &self.scenario,
-                &params,
-                None::<&mut FlightLog<std::io::Sink>>,
-            )
+            run(&self.scenario, &params, log)
         }));
         match flown {
             Ok(Ok(summary)) => self.score(&mut row, &summary),
@@ -123,11 +130,15 @@ impl Prepared {
                 row.error = format!("the simulation panicked: {what}");
             }
         }
+        if !row.error.is_empty() {
+            row.not_fired_reason = COULD_NOT_FLY.into();
+        }
         row
     }
 
     fn score(&self, row: &mut Row, summary: &Summary) {
         row.crashed = summary.crashed;
+        row.not_fired_reason = summary.not_fired.clone().unwrap_or_default();
         row.completed = summary.completed;
         row.sim_s = q(summary.duration_s);
         let Some(l) = &summary.launch else {

@@ -6,8 +6,11 @@
 //! `impact_right_m`, `impact_up_m` (where it met the wall, from the window centre, right and up
 //! as seen from the vehicle), `hold_error_m` and `tilt_deg` at the launch, the launch transient
 //! (`altitude_excursion_m`, `pitch_transient_deg`, `recovered_s`), `launch_s`, `sim_s`
-//! (simulated time flown) and `error` (why a run could not fly; empty otherwise). Measured
-//! figures have 6 decimals; an empty field is "none" (no shot, or the shot never met the wall).
+//! (simulated time flown), `error` (why a run could not fly; empty otherwise) and
+//! `not_fired_reason` (why no rocket left, for a `not_fired` row: the scenario's words, e.g. the
+//! launcher's refusal at the moment closest to steady; added last so that the columns before
+//! it read as they always did). Measured figures have 6 decimals; an empty field is "none" (no
+//! shot, or the shot never met the wall).
 
 use std::fmt::Write as _;
 
@@ -48,10 +51,12 @@ pub struct Row {
     pub launch_s: Option<f64>,
     pub sim_s: f64,
     pub error: String,
+    /// Why no rocket left (empty when one did).
+    pub not_fired_reason: String,
 }
 
 /// The measured columns after the varied parameters, in order.
-pub const MEASURED: [&str; 14] = [
+pub const MEASURED: [&str; 15] = [
     "result",
     "crashed",
     "completed",
@@ -66,6 +71,7 @@ pub const MEASURED: [&str; 14] = [
     "launch_s",
     "sim_s",
     "error",
+    "not_fired_reason",
 ];
 
 /// The header row's names.
@@ -130,10 +136,23 @@ impl Row {
             launch_s: None,
             sim_s: 0.0,
             error: String::new(),
+            not_fired_reason: String::new(),
         }
     }
 
     /// The figures that may be missing, in runs.csv's order (`miss_m` to `launch_s`).
+    /// Whether two runs came out the same: every measured column equal (the run, its seed and
+    /// its draws aside).
+    pub fn same_outcome(&self, other: &Row) -> bool {
+        let bare = |r: &Row| Row {
+            run: 0,
+            seed: 0,
+            values: Vec::new(),
+            ..r.clone()
+        };
+        bare(self) == bare(other)
+    }
+
     fn optional(&self) -> [Option<f64>; 9] {
         [
             self.miss_m,
@@ -179,7 +198,13 @@ impl Row {
         for x in self.optional() {
             let _ = write!(out, ",{}", opt(x));
         }
-        let _ = writeln!(out, ",{},{}", fixed(self.sim_s), field(&self.error));
+        let _ = writeln!(
+            out,
+            ",{},{},{}",
+            fixed(self.sim_s),
+            field(&self.error),
+            field(&self.not_fired_reason)
+        );
     }
 }
 
@@ -288,6 +313,7 @@ pub fn parse_csv(names: &[String], text: &str) -> Result<Vec<Row>, String> {
         }
         row.sim_s = num(m + 12)?;
         row.error = f[m + 13].clone();
+        row.not_fired_reason = f[m + 14].clone();
         rows.push(row);
     }
     Ok(rows)
@@ -317,6 +343,7 @@ mod tests {
             launch_s: Some(45.59),
             sim_s: 86.01,
             error: "a, \"quoted\"\nreason".into(),
+            not_fired_reason: "tilted 11.2 deg (LNCH_MAX_TILT 10.0)".into(),
         };
         let names = vec!["SIM_WIND_SPD".to_string(), "FD_CQ".to_string()];
         let text = write_csv(&names, std::slice::from_ref(&row));

@@ -95,18 +95,8 @@ impl Launcher {
         if self.loaded == 0 {
             return Err(Refusal("Fire: magazine empty".into()));
         }
-        if speed > self.config.max_speed {
-            return Err(Refusal(format!(
-                "Fire: moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
-                self.config.max_speed
-            )));
-        }
-        if tilt > self.config.max_tilt {
-            return Err(Refusal(format!(
-                "Fire: tilted {:.1} deg (LNCH_MAX_TILT {:.1})",
-                tilt.to_degrees(),
-                self.config.max_tilt.to_degrees()
-            )));
+        if let Some(why) = self.config.unsteady(speed, tilt) {
+            return Err(Refusal(format!("Fire: {why}")));
         }
         let (min, max) = (self.config.range_min, self.config.range_max);
         if min > 0.0 || max > 0.0 {

@@ -15,7 +15,7 @@ use crate::frames::{
     ned_from_paper, ned_heading_from_paper_yaw, paper_euler_from_attitude, paper_from_ned,
     paper_yaw_from_ned_heading,
 };
-use crate::params::{ParamSet, VehicleConfig};
+use crate::params::{LauncherConfig, ParamSet, VehicleConfig};
 use crate::sim::flight_log::{FlightLog, LOG_INTERVAL_US, LoggedTarget};
 use crate::sim::world::World;
 use crate::time::SimTime;
@@ -27,6 +27,8 @@ const RECOVERED_M: f64 = 0.1;
 const ARRIVAL_RADIUS_M: f64 = 0.3;
 /// Yaw rate below which a turn counts as finished, rad/s.
 const TURN_DONE_RATE: f64 = 0.01;
+/// Speed below which a goto counts as settled at its point, m/s.
+const GOTO_SETTLED_SPEED: f64 = 0.2;
 
 /// Flies `scenario` with `config`, writing a row every 10 ms to `log` if given.
 pub fn run<W: Write>(
@@ -64,6 +66,7 @@ pub fn run<W: Write>(
         f.measure(step);
     }
     f.summary.duration_s = f.world.time().as_secs_f64();
+    f.summary.not_fired = f.not_fired_reason(scenario);
     Ok(f.summary)
 }
 
@@ -91,6 +94,9 @@ struct Flight<'a> {
     at_launch_since: Option<SimTime>,
     /// When the rocket left and the point held then.
     launched: Option<(SimTime, Vector3<f64>)>,
+    /// While the fire step waits: the moment closest to steady (the larger of speed and tilt
+    /// as a share of its limit, the speed, the tilt, the limits then), to say why it never fired.
+    closest_to_steady: Option<(f64, f64, f64, LauncherConfig)>,
     summary: Summary,
 }
 
@@ -120,6 +126,7 @@ impl<'a> Flight<'a> {
             next_log: SimTime::ZERO,
             at_launch_since: None,
             launched: None,
+            closest_to_steady: None,
             summary: Summary {
                 name: scenario.name.clone(),
                 completed: false,
@@ -135,6 +142,7 @@ impl<'a> Flight<'a> {
                 launch: None,
                 steps: Vec::new(),
                 crashed: false,
+                not_fired: None,
             },
         })
     }
@@ -221,7 +229,7 @@ impl<'a> Flight<'a> {
             Step::Arm => true,
             Step::Goto { tolerance_m, .. } => {
                 (estimate.position - self.target).norm() <= tolerance_m
-                    && estimate.velocity.norm() < 0.2
+                    && estimate.velocity.norm() < GOTO_SETTLED_SPEED
             }
             Step::Hold { seconds } => now.micros_since(self.step_start) as f64 >= seconds * 1e6,
             Step::FaceTarget { tolerance_deg } | Step::Yaw { tolerance_deg, .. } => {
@@ -231,8 +239,12 @@ impl<'a> Flight<'a> {
             Step::Fire => {
                 // An operator fires once the vehicle is steady.
                 let lim = self.world.config().launcher;
-                let steady =
-                    estimate.velocity.norm() <= lim.max_speed && estimate.tilt() <= lim.max_tilt;
+                let (speed, tilt) = (estimate.velocity.norm(), estimate.tilt());
+                let steady = speed <= lim.max_speed && tilt <= lim.max_tilt;
+                let share = (speed / lim.max_speed).max(tilt / lim.max_tilt);
+                if !steady && self.closest_to_steady.is_none_or(|(best, ..)| share < best) {
+                    self.closest_to_steady = Some((share, speed, tilt, lim));
+                }
                 if steady && let Some(facade) = self.facade {
                     self.fire(now, &facade)?;
                 }
@@ -245,6 +257,56 @@ impl<'a> Flight<'a> {
                 !self.world.is_armed()
             }
         })
+    }
+
+    /// Why no rocket left, when none did: the run ended before the fire step, the fire step
+    /// never saw the vehicle steady (the launcher's refusal at the closest moment), or there
+    /// was nothing to fire at.
+    fn not_fired_reason(&self, scenario: &Scenario) -> Option<String> {
+        if self.summary.launch.is_some() {
+            return None;
+        }
+        let Some(fire) = scenario.steps.iter().position(|s| matches!(s, Step::Fire)) else {
+            return Some("the scenario has no fire step".into());
+        };
+        if self.index > fire {
+            return Some("the fire step had no window to fire at (no target and window)".into());
+        }
+        let now = self.world.time().as_secs_f64();
+        let stopped = if self.summary.crashed {
+            format!("crashed at {now:.2} s")
+        } else {
+            format!("max_duration_s {} s ran out", scenario.max_duration_s)
+        };
+        if self.index < fire {
+            let step = &scenario.steps[self.index];
+            // A goto that never settled: how far off and how fast at the end.
+            let off = match *step {
+                Step::Goto { tolerance_m, .. } => {
+                    let e = self.world.estimate();
+                    format!(
+                        ": {:.2} m from it (tolerance_m {tolerance_m}), moving {:.2} m/s \
+                         (settled below {GOTO_SETTLED_SPEED})",
+                        (e.position - self.target).norm(),
+                        e.velocity.norm()
+                    )
+                }
+                _ => String::new(),
+            };
+            return Some(format!(
+                "{stopped} in step {} ({}), before the fire step{off}",
+                self.index + 1,
+                step.label()
+            ));
+        }
+        let waited = now - self.step_start.as_secs_f64();
+        let closest = self
+            .closest_to_steady
+            .and_then(|(_, speed, tilt, lim)| lim.unsteady(speed, tilt))
+            .map_or(String::new(), |why| format!(": at best {why}"));
+        Some(format!(
+            "no steady moment in {waited:.1} s at the fire step ({stopped}){closest}"
+        ))
     }
 
     /// The rocket leaves: where it goes, and the vehicle at that moment.

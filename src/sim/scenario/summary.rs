@@ -28,6 +28,9 @@ pub struct Summary {
     pub steps: Vec<StepReport>,
     /// The vehicle came down tilted and lies where it fell; the run ended there.
     pub crashed: bool,
+    /// Why no rocket left (None when one did), e.g. "no steady moment in 183.0 s at the fire
+    /// step (…): at best tilted 11.2 deg (LNCH_MAX_TILT 10.0)".
+    pub not_fired: Option<String>,
 }
 
 /// What the launch did to the vehicle and where the rocket went.
@@ -97,6 +100,9 @@ impl Summary {
                 "  launch transient        altitude {:.3} m, pitch {:.2} deg, within 0.1 m after {:.2} s\n",
                 l.altitude_excursion_m, l.pitch_transient_deg, l.recovered_s
             );
+        }
+        if let Some(why) = &self.not_fired {
+            s += &format!("  not fired               {why}\n");
         }
         s += "  steps:\n";
         for r in &self.steps {
