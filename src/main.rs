@@ -104,7 +104,8 @@ enum Command {
         params: Vec<PathBuf>,
     },
     /// Fly a scenario many times headless with parameters drawn at random, on every core;
-    /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg and impacts.svg.
+    /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg (when something is varied)
+    /// and impacts.svg; `--run I` flies one run again alone, with its flight log.
     Sweep(SweepCli),
     /// Join the folders of a sharded sweep (`sweep --shard I/K`) into the files one machine
     /// would have written.
@@ -164,6 +165,10 @@ struct SweepCli {
     /// Fly only the runs with i mod K = I (a cluster array job); join with sweep-merge.
     #[arg(long, value_name = "I/K")]
     shard: Option<firedrone_sitl::sweep::Shard>,
+    /// Fly run I alone (its draws and seed as in the sweep) and write DIR/run.csv (its row,
+    /// the same bytes as in the sweep's runs.csv) and DIR/flight.csv (its flight log).
+    #[arg(long, value_name = "I", conflicts_with = "shard")]
+    run: Option<u64>,
     /// Output folder (created if missing).
     #[arg(long, default_value = "out/sweep")]
     out: PathBuf,
@@ -182,6 +187,7 @@ impl SweepCli {
             vary: self.vary,
             threads: self.threads,
             shard: self.shard,
+            run: self.run,
             params: self.params,
         };
         (args, self.out)
@@ -368,6 +374,26 @@ fn sweep(args: &SweepArgs, out: &Path) -> Outcome {
     for note in &plan.prepared.notes {
         eprintln!("note: {note}");
     }
+    if let Some(&run) = plan.runs.first()
+        && args.run.is_some()
+    {
+        let row = sweep::replay(&plan.prepared, run, out)?;
+        println!(
+            "sweep {} (seed {}): run {run} of {}, seed {}: {}{}",
+            plan.meta.scenario_name,
+            plan.meta.seed,
+            plan.meta.runs,
+            row.seed,
+            row.result.word(),
+            if row.not_fired_reason.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", row.not_fired_reason)
+            }
+        );
+        println!("  files in {} (run.csv, flight.csv)", out.display());
+        return Ok(ExitCode::SUCCESS);
+    }
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(plan.runs.len() as u64)
     } else {
@@ -387,6 +413,7 @@ fn sweep(args: &SweepArgs, out: &Path) -> Outcome {
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let summary = sweep::write_dir(out, &plan.meta, &rows)?;
+    warn_identical(&summary);
     print!("{}", sweep::render(&plan.meta, &summary));
     println!(
         "  wall time           {wall:.2} s on {threads} thread{} ({:.1} runs/s, {}), files in {}",
@@ -398,8 +425,16 @@ fn sweep(args: &SweepArgs, out: &Path) -> Outcome {
     Ok(ExitCode::SUCCESS)
 }
 
+/// The safety net for a sweep that changed nothing, on stderr as well as in the summary.
+fn warn_identical(summary: &firedrone_sitl::sweep::SweepSummary) {
+    if let Some(warning) = summary.identical_warning() {
+        eprintln!("warning: {warning}");
+    }
+}
+
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Outcome {
     let (meta, _, summary) = firedrone_sitl::sweep::merge(dirs, out)?;
+    warn_identical(&summary);
     print!("{}", firedrone_sitl::sweep::render(&meta, &summary));
     println!("  merged {} folders into {}", dirs.len(), out.display());
     Ok(ExitCode::SUCCESS)

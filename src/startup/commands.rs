@@ -62,15 +62,22 @@ pub struct SweepArgs {
     pub vary: Vec<String>,
     pub threads: Option<usize>,
     pub shard: Option<sweep::Shard>,
+    /// `--run I`: fly run I alone, with its flight log.
+    pub run: Option<u64>,
     /// `--params` overlays.
     pub params: Vec<PathBuf>,
 }
 
 /// The sweep to fly and on how many threads (default: every core), refused before anything
-/// flies.
+/// flies. With `--run I` the plan's runs are just I.
 pub fn plan_sweep(args: &SweepArgs) -> Result<(sweep::Plan, usize), String> {
     let file = Shipped::Scenario.find(&args.scenario)?;
-    let plan = sweep::Plan::new(
+    if let (Some(run), Some(shard)) = (args.run, args.shard) {
+        return Err(format!(
+            "--run {run} with --shard {shard}: --run flies one run of the whole sweep alone"
+        ));
+    }
+    let mut plan = sweep::Plan::new(
         &args.scenario,
         &file,
         &args.params,
@@ -79,6 +86,16 @@ pub fn plan_sweep(args: &SweepArgs) -> Result<(sweep::Plan, usize), String> {
         &args.vary,
         args.shard,
     )?;
+    if let Some(run) = args.run {
+        let runs = plan.prepared.spec().runs;
+        if run >= runs {
+            return Err(format!(
+                "--run {run}: the sweep has runs 0 to {} (--runs {runs})",
+                runs - 1
+            ));
+        }
+        plan.runs = vec![run];
+    }
     let threads = match args.threads {
         Some(0) => return Err("--threads 0: needs at least one thread".into()),
         Some(t) => t,
@@ -139,6 +156,30 @@ mod tests {
         };
         let (plan, threads) = plan_sweep(&two).unwrap();
         assert_eq!((plan.runs, threads), (vec![0, 1, 2], 2));
+        let one = SweepArgs {
+            run: Some(2),
+            ..two.clone()
+        };
+        assert_eq!(plan_sweep(&one).unwrap().0.runs, vec![2]);
+        let past = SweepArgs {
+            run: Some(3),
+            ..two.clone()
+        };
+        assert_eq!(
+            plan_sweep(&past).unwrap_err(),
+            "--run 3: the sweep has runs 0 to 2 (--runs 3)"
+        );
+        let sharded = SweepArgs {
+            shard: Some("0/2".parse().unwrap()),
+            ..one
+        };
+        assert!(
+            plan_sweep(&sharded)
+                .unwrap_err()
+                .contains("--run 2 with --shard 0/2"),
+            "{:?}",
+            plan_sweep(&sharded).err()
+        );
     }
 
     #[test]

@@ -35,9 +35,11 @@ impl Prepared {
     /// takes its drawn value from the start of the flight: it is set in the parameters the
     /// flight starts with and replaces what the scenario's own events at 0 s would set (as
     /// does each run's SIM_SEED); the scenario's later events still apply, with a note.
-    /// Refuses draws the vehicle would not accept ([`SweepSpec::check_flyable`]).
+    /// Refuses draws the vehicle would not accept ([`SweepSpec::check_flyable`]) and varied
+    /// parameters that cannot act in the scenario's world ([`super::inert`]).
     pub fn new(scenario: &Scenario, base: ParamSet, spec: SweepSpec) -> Result<Self, String> {
         spec.check_flyable(&base)?;
+        super::inert::check_can_act(scenario, &base, &spec)?;
         let seed_index = Key::SENSORS_SEED.index();
         let mut scenario = scenario.clone();
         let mut notes = Vec::new();

@@ -12,18 +12,22 @@
 //!   scenario file owns the table, and its words are checked when it loads.
 //! - `draw.rs`: per-run seeds and draws (counter-based, from `crate::rng`).
 //! - `flight.rs`: one run → one row; `exec.rs`: many runs on threads.
+//! - `inert.rs`: a varied parameter that cannot act in the scenario's world (wind without
+//!   drag), refused before anything flies.
 //! - `row.rs`: the row and runs.csv; `summary.rs`: counts, Wilson interval, percentiles,
 //!   summary.json; `meta.rs`: sweep.json; `plot.rs`: the SVG figures;
 //!   `output.rs`: a sweep folder, written and merged; `plan.rs`: a sweep from the command
-//!   line's words.
+//!   line's words; `replay.rs`: one run flown again alone with its flight log (`--run I`).
 
 mod draw;
 mod exec;
 mod flight;
+mod inert;
 mod meta;
 mod output;
 mod plan;
 mod plot;
+mod replay;
 mod row;
 mod summary;
 
@@ -36,5 +40,6 @@ pub use flight::Prepared;
 pub use meta::{Shard, SweepMeta};
 pub use output::{merge, write_dir};
 pub use plan::{Plan, render};
+pub use replay::replay;
 pub use row::{Row, RunResult, parse_csv, write_csv};
 pub use summary::{Stats, SweepSummary, wilson};

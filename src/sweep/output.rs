@@ -1,5 +1,6 @@
-//! A sweep folder: runs.csv, summary.json, sweep.json, hit_rate.svg, impacts.svg; and merging
-//! shard folders into the folder one machine would have written.
+//! A sweep folder: runs.csv, summary.json, sweep.json, hit_rate.svg (when something is
+//! varied), impacts.svg; and merging shard folders into the folder one machine would have
+//! written.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -12,7 +13,7 @@ use crate::sim::scenario::Vary;
 
 /// Writes `path` whole or not at all (`files::write_atomically`), so that a shard cut off
 /// mid-write never leaves a runs.csv that looks finished.
-fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
+pub(super) fn write_atomic(path: &Path, text: &str) -> Result<(), String> {
     crate::files::write_atomically(path, text)
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))
 }
@@ -40,7 +41,17 @@ pub fn write_dir(dir: &Path, meta: &SweepMeta, rows: &[Row]) -> Result<SweepSumm
     };
     write_atomic(&dir.join("sweep.json"), &meta.to_json())?;
     write_atomic(&dir.join("summary.json"), &summary.to_json(meta))?;
-    write_atomic(&dir.join("hit_rate.svg"), &hit_rate_svg(&summary, &title)?)?;
+    let hit_rate = dir.join("hit_rate.svg");
+    if summary.by_parameter.is_empty() {
+        // Nothing varied: no chart, and none left from an earlier sweep into this folder.
+        if let Err(e) = std::fs::remove_file(&hit_rate)
+            && e.kind() != std::io::ErrorKind::NotFound
+        {
+            return Err(format!("{}: cannot remove: {e}", hit_rate.display()));
+        }
+    } else {
+        write_atomic(&hit_rate, &hit_rate_svg(&summary, &title)?)?;
+    }
     write_atomic(
         &dir.join("impacts.svg"),
         &impacts_svg(rows, meta.window, &meta.scenario_name)?,

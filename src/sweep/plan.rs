@@ -81,6 +81,9 @@ pub fn render(meta: &SweepMeta, summary: &SweepSummary) -> String {
             summary.errors
         );
     }
+    if let Some(warning) = summary.identical_warning() {
+        let _ = writeln!(s, "  warning             {warning}");
+    }
     if let (Some(rate), Some((lo, hi))) = (summary.hit_rate(), wilson(summary.hits, summary.runs)) {
         let _ = writeln!(
             s,

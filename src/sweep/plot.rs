@@ -10,14 +10,15 @@ use super::summary::{SweepSummary, wilson};
 use crate::svg_style::{LINE, face, plot_err as err, result_color};
 
 /// hit_rate.svg: the hit rate (through the window) against each varied parameter, binned,
-/// with 95 % Wilson intervals; one panel per parameter (one point for all runs if none).
+/// with 95 % Wilson intervals; one panel per parameter. A sweep with nothing varied has no
+/// such chart (its one hit rate is in the summary).
 pub fn hit_rate_svg(summary: &SweepSummary, title: &str) -> Result<String, String> {
     struct Panel {
         name: String,
         /// (x, rate, lo, hi, runs)
         points: Vec<(f64, f64, f64, f64, u64)>,
     }
-    let mut panels: Vec<Panel> = summary
+    let panels: Vec<Panel> = summary
         .by_parameter
         .iter()
         .map(|p| Panel {
@@ -34,16 +35,7 @@ pub fn hit_rate_svg(summary: &SweepSummary, title: &str) -> Result<String, Strin
         })
         .collect();
     if panels.is_empty() {
-        let points = wilson(summary.hits, summary.runs)
-            .map(|(lo, hi)| {
-                let rate = summary.hit_rate().unwrap_or(0.0);
-                vec![(0.0, rate, lo, hi, summary.runs)]
-            })
-            .unwrap_or_default();
-        panels.push(Panel {
-            name: "all runs (nothing varied)".into(),
-            points,
-        });
+        return Err("hit_rate.svg: nothing was varied, so there is no parameter to chart".into());
     }
     let mut svg = String::new();
     {

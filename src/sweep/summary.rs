@@ -99,6 +99,9 @@ pub struct SweepSummary {
     pub hits: u64,
     pub miss: Option<Stats>,
     pub by_parameter: Vec<ByParameter>,
+    /// Something was varied, there are two rows or more, and every row came out the same
+    /// ([`Row::same_outcome`]): the draws changed nothing.
+    pub identical: bool,
 }
 
 /// The bins of one varied parameter: one per distinct value for `values:`, otherwise
@@ -187,7 +190,21 @@ impl SweepSummary {
             errors: rows.iter().filter(|r| !r.error.is_empty()).count() as u64,
             miss: Stats::of(&misses),
             by_parameter,
+            identical: !vary.is_empty()
+                && rows.len() >= 2
+                && rows.windows(2).all(|w| w[0].same_outcome(&w[1])),
         }
+    }
+
+    /// What to say when [`SweepSummary::identical`] holds, else None.
+    pub fn identical_warning(&self) -> Option<String> {
+        self.identical.then(|| {
+            format!(
+                "every one of the {} runs came out identical: the varied parameters changed \
+                 nothing in this scenario's world, so the hit-rate chart is flat by construction",
+                self.runs
+            )
+        })
     }
 
     pub fn hit_rate(&self) -> Option<f64> {
@@ -247,6 +264,7 @@ impl SweepSummary {
                 );
             }
         }
+        let _ = writeln!(s, "  \"identical_rows\": {},", self.identical);
         s += "  \"by_parameter\": [";
         for (k, p) in self.by_parameter.iter().enumerate() {
             s += if k == 0 { "\n" } else { ",\n" };
