@@ -372,12 +372,15 @@ fn the_fire_channel_fires_the_recoil_shows_and_the_shot_is_scored() {
     let (after, _) = exchange(&mut ap, &mut core);
     let Some(Event::Fire {
         frame_count,
+        session_time,
         attempt,
     }) = core.poll_event()
     else {
         panic!("no fire event")
     };
     assert_eq!(frame_count, fire_frame);
+    // No restart yet: the session's clock is the world's.
+    assert_eq!(session_time, attempt.time);
     let round = attempt.result.expect("a round was loaded");
     let impact = round.impact.expect("scored against the facade");
     println!(
@@ -546,13 +549,27 @@ fn repeats_restarts_and_garbage_are_handled() {
         c.launcher.rounds,
         "magazine refilled"
     );
+    // The damaged packets restarted the world too (a frame count gone back): the last
+    // restart is the new process's.
     let mut restart = None;
     while let Some(e) = core.poll_event() {
-        if let Event::Restart { frame_count, .. } = e {
-            restart = Some(frame_count);
+        if let Event::Restart {
+            frame_count,
+            session_time,
+            ..
+        } = e
+        {
+            restart = Some((frame_count, session_time));
         }
     }
-    assert_eq!(restart, Some(0));
+    let (frame_count, session_time) = restart.expect("a restart event");
+    assert_eq!(frame_count, 0);
+    // The session's clock goes on over the restart: one frame since.
+    assert!(session_time.as_micros() > 2500);
+    assert_eq!(
+        core.session_time().as_micros(),
+        session_time.as_micros() + 2500
+    );
     println!("stats after garbage and a restart: {:?}", core.stats());
 }
 

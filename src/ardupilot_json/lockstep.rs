@@ -14,6 +14,7 @@ use super::packet::{Malformed, ServoPacket};
 use super::reply::{NO_ECHO_M, SensorReply};
 use super::servos::{LAUNCHER_ARM_OUTPUT, LAUNCHER_FIRE_OUTPUT, LauncherWires, rotor_commands};
 use crate::sim::{ExternalWorld, FireAttempt};
+use crate::time::SimTime;
 
 /// Events kept for the caller between polls; older ones are dropped (and counted) beyond this.
 const EVENT_QUEUE_LEN: usize = 64;
@@ -24,11 +25,17 @@ pub enum Event {
     /// The trigger fired: the round and its score, or why nothing left the tube.
     Fire {
         frame_count: u32,
+        /// Simulated time since the core was made, restarts included (`session_time`).
+        session_time: SimTime,
         /// Boxed: a fired round carries its shot, much larger than a restart.
         attempt: Box<FireAttempt>,
     },
     /// ArduPilot started again (its frame count went back): the world was reset.
-    Restart { last_frame: u32, frame_count: u32 },
+    Restart {
+        last_frame: u32,
+        frame_count: u32,
+        session_time: SimTime,
+    },
 }
 
 /// Counts since the core was made.
@@ -82,6 +89,8 @@ pub struct PhysicsCore {
     clock: FrameClock,
     wires: LauncherWires,
     last_frame: Option<u32>,
+    /// Simulated time of the worlds before the last restart, µs.
+    before_restart_us: u64,
     reply: String,
     stats: Stats,
     events: VecDeque<Event>,
@@ -94,6 +103,7 @@ impl PhysicsCore {
             clock: FrameClock::default(),
             wires: LauncherWires::default(),
             last_frame: None,
+            before_restart_us: 0,
             reply: String::with_capacity(320),
             stats: Stats::default(),
             events: VecDeque::new(),
@@ -127,6 +137,7 @@ impl PhysicsCore {
     }
 
     fn restart(&mut self, last_frame: u32, frame_count: u32) {
+        self.before_restart_us += self.world.time().as_micros();
         self.world.reset();
         self.clock = FrameClock::default();
         self.wires = LauncherWires::default();
@@ -134,6 +145,7 @@ impl PhysicsCore {
         self.push_event(Event::Restart {
             last_frame,
             frame_count,
+            session_time: self.session_time(),
         });
     }
 
@@ -145,6 +157,7 @@ impl PhysicsCore {
             let attempt = self.world.fire();
             self.push_event(Event::Fire {
                 frame_count: packet.frame_count,
+                session_time: self.session_time(),
                 attempt: Box::new(attempt),
             });
         }
@@ -193,6 +206,12 @@ impl PhysicsCore {
 
     pub fn world(&self) -> &ExternalWorld {
         &self.world
+    }
+
+    /// Simulated time since the core was made: the world's own clock starts again at each
+    /// restart (ArduPilot's does too), this one goes on, for logs that span restarts.
+    pub fn session_time(&self) -> SimTime {
+        SimTime::from_micros(self.before_restart_us + self.world.time().as_micros())
     }
 
     /// The frame count of the last frame stepped.

@@ -5,5 +5,5 @@
 pub mod session;
 pub mod task;
 
-pub use session::Session;
-pub use task::{RuleKind, TaskError, TrainingTask, Trigger};
+pub use session::{Session, fired_round, params_changed};
+pub use task::{RuleKind, TaskError, TrainingTask, Trigger, site_of};

@@ -17,8 +17,8 @@ use crate::dynamics::{Facade, Impact};
 use crate::faults::InjectedFaults;
 use crate::frames::ned_from_paper;
 use crate::params::{PARAMS, ParamSet};
-use crate::sim::SimVehicle;
 use crate::sim::scenario::Point;
+use crate::sim::{FiredRound, SimVehicle};
 use crate::time::SimTime;
 use crate::vehicle::{ActiveFailsafes, FlightMode};
 use crate::vocab::{EndReason, EventKind, Failsafe, ShotResult, TimelineKind};
@@ -90,6 +90,60 @@ fn ned(point: Point) -> Vector3<f64> {
     ned_from_paper(Vector3::new(point.x_m, point.y_m, point.z_m))
 }
 
+/// The parameters of `params` that differ from `defaults` (the journal's start line).
+pub fn params_changed(params: &ParamSet, defaults: &ParamSet) -> Vec<ParamChange> {
+    PARAMS
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| params.value(*i).to_bits() != defaults.value(*i).to_bits())
+        .map(|(i, d)| ParamChange {
+            name: d.mav_name.into(),
+            value: params.value(i) * d.mav_scale,
+            default: defaults.value(i) * d.mav_scale,
+        })
+        .collect()
+}
+
+/// A round that left at `t_s`, as a journal says it: the timeline's fire line and the shot,
+/// scored against `facade` (where it met the wall, seen from the launch point) and measured
+/// from `launch_point` (NED). Also the JSON physics' recorder's, for ArduCopter's shots.
+pub fn fired_round(
+    t_s: f64,
+    round: &FiredRound,
+    facade: Option<&Facade>,
+    launch_point: Option<Vector3<f64>>,
+) -> (JournalLine, Shot) {
+    let impact = round.impact.as_ref();
+    let wall = |i: &Impact| -> Option<(f64, f64)> {
+        let f = facade?;
+        i.miss_distance?;
+        let offset = i.point - f.window_centre;
+        // Seen from the launch point, looking at the wall (along −normal): right and up.
+        let up = Vector3::new(0.0, 0.0, -1.0);
+        let right = (-f.normal).cross(&up);
+        Some((offset.dot(&right), offset.dot(&up)))
+    };
+    let on_wall = impact.and_then(wall);
+    let shot = Shot {
+        round: round.round,
+        t_s,
+        result: impact.map_or(ShotResult::NotScored, |i| i.outcome.into()),
+        miss_m: impact.and_then(|i| i.miss_distance),
+        impact_right_m: on_wall.map(|w| w.0),
+        impact_up_m: on_wall.map(|w| w.1),
+        speed_mps: round.speed,
+        tilt_deg: round.tilt.to_degrees(),
+        from_launch_point_m: launch_point.map(|p| (round.position - p).norm()),
+    };
+    let text = format!("Rocket {} fired: {}", round.round, shot.result);
+    let line = JournalLine::Timeline(TimelineEntry {
+        t_s,
+        kind: TimelineKind::Fire,
+        text,
+    });
+    (line, shot)
+}
+
 impl Session {
     /// A session starting now on `vehicle`, against `task` if there is one (it then sets the
     /// vehicle's facade). `defaults` is the built-in parameter set the start line compares with.
@@ -102,16 +156,7 @@ impl Session {
         if let Some(t) = &task {
             vehicle.set_facade(Some(t.facade));
         }
-        let params_changed = PARAMS
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| vehicle.params().value(*i).to_bits() != defaults.value(*i).to_bits())
-            .map(|(i, d)| ParamChange {
-                name: d.mav_name.into(),
-                value: vehicle.params().value(i) * d.mav_scale,
-                default: defaults.value(i) * d.mav_scale,
-            })
-            .collect();
+        let params_changed = params_changed(vehicle.params(), defaults);
         let start_line = JournalLine::Start(JournalStart {
             start_utc: crate::time::rfc3339_utc(start_unix_us),
             start_unix_us,
@@ -343,16 +388,9 @@ impl Session {
             match a.result {
                 Ok(round) => {
                     self.trigger(Trigger::Fired, at);
-                    let shot = self.shot(
-                        at,
-                        round.round,
-                        round.impact.as_ref(),
-                        round.speed,
-                        round.tilt,
-                        round.position,
-                    );
-                    let text = format!("Rocket {} fired: {}", round.round, shot.result);
-                    timeline(out, at, TimelineKind::Fire, text);
+                    let (fired, shot) =
+                        fired_round(at, &round, self.facade.as_ref(), self.launch_point);
+                    out.push(fired);
                     if self.facade.is_some() && shot.result != ShotResult::ThroughWindow {
                         let miss = shot
                             .miss_m
@@ -401,38 +439,6 @@ impl Session {
             if self.task.is_some() && (!now.airborne || t - since >= DISARMED_END_S) {
                 self.over = true;
             }
-        }
-    }
-
-    fn shot(
-        &self,
-        t_s: f64,
-        round: u32,
-        impact: Option<&Impact>,
-        speed: f64,
-        tilt: f64,
-        position: Vector3<f64>,
-    ) -> Shot {
-        let wall = |i: &Impact| -> Option<(f64, f64)> {
-            let f = self.facade?;
-            i.miss_distance?;
-            let offset = i.point - f.window_centre;
-            // Seen from the launch point, looking at the wall (along −normal): right and up.
-            let up = Vector3::new(0.0, 0.0, -1.0);
-            let right = (-f.normal).cross(&up);
-            Some((offset.dot(&right), offset.dot(&up)))
-        };
-        let on_wall = impact.and_then(wall);
-        Shot {
-            round,
-            t_s,
-            result: impact.map_or(ShotResult::NotScored, |i| i.outcome.into()),
-            miss_m: impact.and_then(|i| i.miss_distance),
-            impact_right_m: on_wall.map(|w| w.0),
-            impact_up_m: on_wall.map(|w| w.1),
-            speed_mps: speed,
-            tilt_deg: tilt.to_degrees(),
-            from_launch_point_m: self.launch_point.map(|p| (position - p).norm()),
         }
     }
 

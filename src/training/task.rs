@@ -197,17 +197,23 @@ impl TrainingTask {
     }
 
     pub fn site(&self) -> Site {
-        let p = |p: Point| SitePoint {
-            x_m: p.x_m,
-            y_m: p.y_m,
-            z_m: p.z_m,
-        };
-        Site {
-            target: p(self.target),
-            launch_point: p(self.launch_point),
-            width_m: self.window.width_m,
-            height_m: self.window.height_m,
-        }
+        site_of(self.target, self.launch_point, self.window)
+    }
+}
+
+/// A site as a debrief records it (paper frame, origin at home), from a task's or a
+/// scenario's target, launch point and window.
+pub fn site_of(target: Point, launch_point: Point, window: Window) -> Site {
+    let p = |p: Point| SitePoint {
+        x_m: p.x_m,
+        y_m: p.y_m,
+        z_m: p.z_m,
+    };
+    Site {
+        target: p(target),
+        launch_point: p(launch_point),
+        width_m: window.width_m,
+        height_m: window.height_m,
     }
 }
 

@@ -18,6 +18,9 @@ words! {
         /// A fire command refused, with the reason.
         FireRefused = "fire_refused",
         Crash = "crash",
+        /// The external autopilot started again (`physics`: ArduCopter's frame count went
+        /// back) and the world with it.
+        Restart = "restart",
     }
 }
 

@@ -23,7 +23,8 @@ fn lane_of(kind: TimelineKind) -> usize {
         | TimelineKind::Disarmed
         | TimelineKind::Airborne
         | TimelineKind::Landed
-        | TimelineKind::Crash => 1,
+        | TimelineKind::Crash
+        | TimelineKind::Restart => 1,
         TimelineKind::LauncherArmed | TimelineKind::LauncherSafe => 2,
         TimelineKind::Fire | TimelineKind::FireRefused => 3,
     }
@@ -106,7 +107,7 @@ fn state_bars(entries: &[&TimelineEntry], t1: f64) -> Vec<Bar> {
                     bars.push(bar(2, f, t, launcher_color, 0.2));
                 }
             }
-            TimelineKind::Fire | TimelineKind::FireRefused => {}
+            TimelineKind::Fire | TimelineKind::FireRefused | TimelineKind::Restart => {}
         }
     }
     if let Some(f) = mode_from {
@@ -138,7 +139,8 @@ fn markers(d: &Debrief, entries: &[&TimelineEntry]) -> Vec<Marker> {
                 TimelineKind::LauncherArmed => "armed".into(),
                 TimelineKind::LauncherSafe => "safe".into(),
                 TimelineKind::Crash => "CRASH".into(),
-                k @ (TimelineKind::Armed
+                k @ (TimelineKind::Restart
+                | TimelineKind::Armed
                 | TimelineKind::Disarmed
                 | TimelineKind::Airborne
                 | TimelineKind::Landed) => k.word().into(),
