@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use firedrone_sitl::link::{self, Endpoint, Speedup};
-use firedrone_sitl::startup::{self, ScenarioFlight, SweepArgs, VehicleArgs};
+use firedrone_sitl::startup::{self, PhysicsArgs, ScenarioFlight, SweepArgs, VehicleArgs};
 
 #[derive(Parser)]
 #[command(
@@ -91,6 +91,10 @@ struct RunArgs {
 enum Command {
     /// Run the MAVLink vehicle (same as no subcommand).
     Run(RunArgs),
+    /// Be the physics for a real ArduCopter (ArduPilot's JSON SITL interface: `arducopter
+    /// --model JSON:127.0.0.1`): the paper's dynamics, our wind, the launcher on SERVO9/10,
+    /// shots scored against the scenario's window. Lockstep: one reply per servo packet.
+    Physics(PhysicsCli),
     /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv.
     Scenario {
         /// A shipped scenario by name (`paper`) or a scenario file (TOML).
@@ -139,6 +143,50 @@ enum Command {
         #[arg(long)]
         markdown: bool,
     },
+}
+
+// `physics`'s arguments (no doc comment: the variant's is the help text).
+#[derive(clap::Args)]
+struct PhysicsCli {
+    /// Where ArduPilot sends its servo packets. Default: udp:127.0.0.1:9002 (+10·instance).
+    #[arg(long, value_name = "udp:HOST:PORT")]
+    listen: Option<Endpoint>,
+    /// Instance number, as ArduPilot's -I N: the default port is 9002 + 10·N.
+    #[arg(long, default_value_t = 0)]
+    instance: u16,
+    /// Allow listening on addresses other than loopback (reachable from other hosts).
+    #[arg(long = "allow-remote")]
+    allow_remote: bool,
+    /// The site (building, window, launch point) and the start point: a shipped scenario by
+    /// name (`paper`) or a file. Without one the vehicle starts at home and shots are not
+    /// scored.
+    #[arg(long, value_name = "NAME|FILE")]
+    scenario: Option<String>,
+    /// Base parameter file (default: the built-in params/firedrone.toml, the vehicle of Table 1).
+    #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
+    base_params: PathBuf,
+    /// Parameter overlays applied after the base (repeatable): wind, turbulence, SIM_SEED.
+    #[arg(long = "params")]
+    params: Vec<PathBuf>,
+    /// Record the session into this new folder: flight.csv (100 Hz), session.jsonl,
+    /// shots.jsonl; debrief.json and debrief.html at the end (Ctrl-C). Without it, shots are
+    /// appended to ./shots.jsonl.
+    #[arg(long, value_name = "DIR")]
+    record: Option<PathBuf>,
+}
+
+impl From<PhysicsCli> for PhysicsArgs {
+    fn from(a: PhysicsCli) -> Self {
+        PhysicsArgs {
+            listen: a.listen,
+            instance: a.instance,
+            allow_remote: a.allow_remote,
+            scenario: a.scenario,
+            base_params: a.base_params,
+            params: a.params,
+            record: a.record,
+        }
+    }
 }
 
 // `sweep`'s arguments (no doc comment: the variant's is the help text).
@@ -240,6 +288,7 @@ fn main() -> ExitCode {
                 ExitCode::SUCCESS
             })
             .map_err(Into::into),
+        Some(Command::Physics(args)) => physics(args.into()),
         Some(Command::Run(args)) => run_vehicle(args.into()),
         None => run_vehicle(cli.run.into()),
     };
@@ -273,6 +322,35 @@ fn run_vehicle(args: VehicleArgs) -> Outcome {
             end.word(),
             dir.join(firedrone_sitl::record::DEBRIEF_HTML).display()
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `physics`: the lockstep loop on a blocking thread, the signals on the runtime; at the end
+/// what was served, and how fast.
+fn physics(args: PhysicsArgs) -> Outcome {
+    let plan = startup::plan_physics(&args)?;
+    let prepared = startup::prepare_physics(plan, &mut |line| eprintln!("{line}"))?;
+    let stop = std::sync::Arc::new(link::Stop::default());
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()?;
+    let end = runtime.block_on(async {
+        tokio::spawn(stop_on_signals(stop.clone()));
+        tokio::task::spawn_blocking(move || {
+            link::physics::serve(
+                prepared.listen,
+                prepared.core,
+                prepared.recording,
+                Vec::new(),
+                stop,
+                &mut |line| eprintln!("{line}"),
+            )
+        })
+        .await
+    })??;
+    for line in end.summary(build_kind()) {
+        eprintln!("{line}");
     }
     Ok(ExitCode::SUCCESS)
 }

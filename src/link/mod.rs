@@ -9,7 +9,8 @@
 //! each: binding, reader and writer tasks, how a peer is reached), `inbound` (what those tasks
 //! send the loop), `peers` (the link table: what arrives delivered to the core, what the core
 //! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
-//! clock), `persist` (the state folder). `run` below is the loop; each part of a turn is a
+//! clock), `persist` (the state folder), `physics` (ArduPilot's JSON physics: a lockstep loop
+//! of its own, one reply per servo packet). `run` below is the loop; each part of a turn is a
 //! method of `Running`. An endpoint of a new kind is a file of its own, bound in `bind`, with
 //! an `Inbound` variant if it hears anything.
 
@@ -18,6 +19,7 @@ mod inbound;
 mod pacer;
 mod peers;
 mod persist;
+pub mod physics;
 mod tcp;
 mod udp;
 
@@ -54,7 +56,7 @@ impl Stop {
         self.notify.notify_one();
     }
 
-    fn is_requested(&self) -> bool {
+    pub fn is_requested(&self) -> bool {
         self.requested.load(std::sync::atomic::Ordering::SeqCst)
     }
 }

@@ -11,7 +11,8 @@
 //!
 //! The I/O edge of training: the session and the debrief are pure; this owns the files. Its
 //! rooms: this file (the recorder), `csv_writer.rs` (flight.csv on a thread of its own),
-//! `rebuild.rs` (the folder → debrief.json and debrief.html).
+//! `rebuild.rs` (the folder → debrief.json and debrief.html), `physics.rs` (`physics`'s shots
+//! file and session folder, for a real ArduCopter flying the JSON physics).
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -26,11 +27,13 @@ use crate::training::{Session, TrainingTask};
 use csv_writer::{CsvMessage, CsvWriter};
 
 mod csv_writer;
+mod physics;
 mod rebuild;
 
 /// Why a recorded session ended: a word of the house's vocabulary (the journal's end line and
 /// debrief.json say it), re-exported for the loop that ends a session.
 pub use crate::vocab::EndReason;
+pub use physics::{PhysicsRecordPlan, PhysicsRecorder, SHOTS};
 pub use rebuild::rebuild;
 
 pub const TLOG: &str = "flight.tlog";

@@ -7,15 +7,22 @@
 //!   `prepare` → the `SimVehicle`, `link::RunOptions` and the recording plan, checked in the
 //!   order a start has always checked them.
 //! - `exposure`: who can reach the vehicle, and whether it may start unsigned.
+//! - `physics`: `physics`'s options → a `PhysicsPlan` (the UDP port ArduPilot sends to, the
+//!   shots file), then `prepare_physics` → the world at the scenario's start and the
+//!   recording's plan.
 //! - `commands`: the other subcommands' work (a scenario flown into a folder, a sweep planned,
 //!   a parameter set checked or tabulated).
 
 pub mod commands;
 pub mod exposure;
+pub mod physics;
 pub mod vehicle;
 
 pub use commands::{ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep};
 pub use exposure::Exposure;
+pub use physics::{
+    JSON_PHYSICS_PORT, PhysicsArgs, PhysicsPlan, PreparedPhysics, plan_physics, prepare_physics,
+};
 pub use vehicle::{
     DEFAULT_HOME, Home, Prepared, StateDir, VehicleArgs, VehiclePlan, plan, prepare, record_dir,
     session_dir,
