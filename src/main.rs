@@ -35,14 +35,21 @@ struct RunArgs {
     /// Serve every client on this address (repeatable). Default: tcp:127.0.0.1:5760 (+10·instance).
     #[arg(long = "listen", value_name = "udp:HOST:PORT|tcp:HOST:PORT")]
     listens: Vec<Endpoint>,
-    /// Simulated seconds per wall second, or `max` (sets SIM_SPEEDUP; 0 there means max).
-    #[arg(long, default_value = "1")]
+    /// Simulated seconds per wall second (above 0, at most 100000), or `max` (sets SIM_SPEEDUP;
+    /// 0 there means max).
+    #[arg(
+        long,
+        default_value = "1",
+        value_name = "F|max",
+        allow_hyphen_values = true
+    )]
     speedup: Speedup,
     /// Home: latitude, longitude (degrees), altitude AMSL (m), heading (degrees).
     #[arg(long, default_value = startup::DEFAULT_HOME, allow_hyphen_values = true)]
     home: String,
-    /// Instance number: system id N+1, every default port + 10·N.
-    #[arg(long, default_value_t = 0)]
+    /// Instance number 0–253: system id N+1, every default port + 10·N.
+    #[arg(long, default_value_t = 0, value_name = "N", value_parser = startup::parse_instance,
+          allow_hyphen_values = true)]
     instance: u16,
     /// Base parameter file (default: the built-in params/firedrone.toml, the vehicle of Table 1).
     #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
@@ -53,7 +60,8 @@ struct RunArgs {
     /// Where parameters changed over MAVLink persist. Default: sitl-state/instance-N.
     #[arg(long = "state-dir")]
     state_dir: Option<PathBuf>,
-    /// Forget the persisted parameters and mission before starting.
+    /// Forget everything saved in the state folder before starting: parameters, mission and
+    /// signing key (as ArduPilot's -w wipes its storage).
     #[arg(long)]
     wipe: bool,
     /// Score rockets against this scenario's building and window (its target, launch_point and
@@ -82,9 +90,13 @@ struct RunArgs {
     record: Option<PathBuf>,
     /// Fly a training task (a shipped one by name, `paper`, or a file): its site, time limit,
     /// instructor events and rules; the session is recorded (into --record DIR, default
-    /// sessions/NAME-TIME) and ends when the vehicle has flown, landed and disarmed.
+    /// sessions/NAME-TIME) and ends when the vehicle has flown, landed and disarmed: the
+    /// debrief is written and the vehicle runs on until Ctrl-C.
     #[arg(long, value_name = "NAME|FILE", conflicts_with = "scenario")]
     training: Option<String>,
+    /// Exit when the training session is over (for scripts) instead of running on.
+    #[arg(long = "exit-at-end", requires = "training")]
+    exit_at_end: bool,
 }
 
 #[derive(Subcommand)]
@@ -207,14 +219,18 @@ impl From<RunArgs> for VehicleArgs {
             insecure: a.insecure,
             record: a.record,
             training: a.training,
+            exit_at_end: a.exit_at_end,
         }
     }
 }
 
 fn main() -> ExitCode {
+    use std::io::IsTerminal;
+    // Logs on stderr, coloured only for a terminal (a file gets plain text).
     tracing_subscriber::fmt()
         .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
@@ -258,23 +274,35 @@ type Outcome = Result<ExitCode, Box<dyn std::error::Error>>;
 fn run_vehicle(args: VehicleArgs) -> Outcome {
     let plan = startup::plan(&args)?;
     let prepared = startup::prepare(plan, &mut |line| eprintln!("{line}"))?;
-    let record_dir = prepared.recording.as_ref().map(|r| r.dir.clone());
     let stop = prepared.options.stop.clone();
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()?;
-    let end = runtime.block_on(async {
+    runtime.block_on(async {
         tokio::spawn(stop_on_signals(stop));
-        link::run(prepared.vehicle, prepared.options, prepared.recording).await
+        let link = link::start(prepared.vehicle, prepared.options, prepared.recording).await?;
+        print_banner(&startup::banner(&prepared.banner, link.report()));
+        link.run(&mut |line| say(line)).await
     })?;
-    if let Some(dir) = record_dir {
-        eprintln!(
-            "session ended ({}): {}",
-            end.word(),
-            dir.join(firedrone_sitl::record::DEBRIEF_HTML).display()
-        );
-    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The start-up banner on stdout; on a terminal the SIGNING ACTIVE line stands out (anstream
+/// drops the styling when stdout is a pipe or a file, or NO_COLOR is set).
+fn print_banner(lines: &[String]) {
+    let alarm = anstyle::AnsiColor::Red.on_default().bold();
+    for line in lines {
+        if line.starts_with(startup::banner::SIGNING_ACTIVE) {
+            anstream::println!("{alarm}{line}{alarm:#}");
+        } else {
+            anstream::println!("{line}");
+        }
+    }
+}
+
+/// What the running vehicle tells the console (where a debrief went), on stdout.
+fn say(line: &str) {
+    anstream::println!("{line}");
 }
 
 /// Ctrl-C and SIGTERM end the run cleanly (a recorded session writes its debrief); a second

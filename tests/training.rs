@@ -453,21 +453,6 @@ fn until_answered(client: &UdpSocket, msg: MavMessage, pred: impl Fn(&MavMessage
     })
 }
 
-/// The process's exit status, failing (and killing it) if it runs `seconds` longer.
-fn exit_within(sitl: &mut common::sitl::Sitl, seconds: u64) -> std::process::ExitStatus {
-    let end = std::time::Instant::now() + Duration::from_secs(seconds);
-    loop {
-        if let Some(status) = sitl.0.try_wait().unwrap() {
-            return status;
-        }
-        assert!(
-            std::time::Instant::now() < end,
-            "still running after {seconds} s"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
-}
-
 fn debrief_of(dir: &Path) -> Debrief {
     serde_json::from_str(&std::fs::read_to_string(dir.join("debrief.json")).unwrap()).unwrap()
 }
@@ -494,7 +479,7 @@ fn sigterm_ends_a_recorded_session_cleanly_with_its_debrief() {
             .unwrap()
             .success()
     );
-    let status = exit_within(&mut sitl, 30);
+    let status = common::sitl::exit_within(&mut sitl, 30);
     assert!(status.success(), "a clean end exits 0: {status:?}");
     let d = debrief_of(&dir);
     assert_eq!(d.session.end, "signal");
@@ -529,7 +514,7 @@ fn preflight_shutdown_ends_a_recorded_session_with_its_debrief() {
             && a.result == MavResult::MAV_RESULT_ACCEPTED)
     });
     assert!(accepted, "no accepted COMMAND_ACK");
-    let status = exit_within(&mut sitl, 30);
+    let status = common::sitl::exit_within(&mut sitl, 30);
     assert!(status.success(), "{status:?}");
     let d = debrief_of(&dir);
     assert_eq!(d.session.end, "shutdown");

@@ -1,4 +1,5 @@
-//! What the command line names: an endpoint (`udp:HOST:PORT`, `tcp:HOST:PORT`) and a speedup.
+//! What the command line names: an endpoint (`udp:HOST:PORT`, `tcp:HOST:PORT`) and a speedup;
+//! what was bound at the start (`Bound`, a line of the start-up banner each).
 
 use std::net::SocketAddr;
 
@@ -41,6 +42,37 @@ impl std::str::FromStr for Endpoint {
     }
 }
 
+/// Which way an endpoint bound at the start carries its traffic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// The vehicle sends first (`--out`, a video destination).
+    SendsTo,
+    /// The vehicle waits to be reached (`--listen`).
+    ListensOn,
+}
+
+impl Direction {
+    pub fn words(self) -> &'static str {
+        match self {
+            Direction::SendsTo => "sends to",
+            Direction::ListensOn => "listens on",
+        }
+    }
+}
+
+/// An endpoint bound at the start, as the banner lists it. Every kind of endpoint (MAVLink
+/// today; video, JSON physics) adds one of these where it binds.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Bound {
+    /// What it carries: `MAVLink`, `video`, …
+    pub carries: &'static str,
+    pub direction: Direction,
+    /// As the command line writes it (`udp:127.0.0.1:14550`), with the port really bound.
+    pub address: String,
+    /// Anything a user should know about it (`unsigned accepted`), or empty.
+    pub note: String,
+}
+
 /// Simulated seconds per wall second.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Speedup {
@@ -75,15 +107,24 @@ impl Speedup {
     }
 }
 
+/// The largest factor (SIM_SPEEDUP's range).
+const MAX_SPEEDUP: f64 = 100_000.0;
+/// What `--speedup` accepts, in its refusals.
+const SPEEDUP_RULE: &str = "a speedup is a factor above 0 and at most 100000 (simulated seconds \
+     per wall second: 1 real time, 10 ten times faster, 0.5 half speed), or `max` (as fast as \
+     the machine runs)";
+
 impl std::str::FromStr for Speedup {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         if s == "max" {
             return Ok(Speedup::Max);
         }
-        match s.parse::<f64>() {
-            Ok(f) if f.is_finite() && f > 0.0 && f <= 100_000.0 => Ok(Speedup::Factor(f)),
-            _ => Err(format!("`{s}`: a factor in (0, 100000] or `max`")),
+        match s.parse::<f64>().ok().filter(|f| !f.is_nan()) {
+            Some(f) if f > 0.0 && f <= MAX_SPEEDUP => Ok(Speedup::Factor(f)),
+            Some(f) if f <= 0.0 => Err(format!("{s} is not above 0: {SPEEDUP_RULE}")),
+            Some(_) => Err(format!("{s} is too large: {SPEEDUP_RULE}")),
+            None => Err(format!("`{s}` is not a number: {SPEEDUP_RULE}")),
         }
     }
 }
@@ -121,8 +162,32 @@ mod tests {
         assert_eq!("max".parse::<Speedup>().unwrap(), Speedup::Max);
         assert_eq!("2.5".parse::<Speedup>().unwrap(), Speedup::Factor(2.5));
         for bad in ["0", "-1", "100001", "inf", "NaN", "fast"] {
-            assert!(bad.parse::<Speedup>().is_err(), "{bad}");
+            let e = bad.parse::<Speedup>().unwrap_err();
+            assert!(e.ends_with(SPEEDUP_RULE), "{bad}: {e}");
         }
+        // Each refusal says what is wrong with the value, then what a speedup is.
+        assert!(
+            "-1".parse::<Speedup>()
+                .unwrap_err()
+                .starts_with("-1 is not above 0: ")
+        );
+        assert!(
+            "0".parse::<Speedup>()
+                .unwrap_err()
+                .starts_with("0 is not above 0: ")
+        );
+        assert!(
+            "1e6"
+                .parse::<Speedup>()
+                .unwrap_err()
+                .starts_with("1e6 is too large: ")
+        );
+        assert!(
+            "fast"
+                .parse::<Speedup>()
+                .unwrap_err()
+                .starts_with("`fast` is not a number: ")
+        );
         assert_eq!(Speedup::Max.as_param(), 0.0);
         assert_eq!(Speedup::from_param(0.0), Speedup::Max);
         assert_eq!(Speedup::from_param(-3.0), Speedup::Max);

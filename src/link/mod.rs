@@ -9,9 +9,11 @@
 //! each: binding, reader and writer tasks, how a peer is reached), `inbound` (what those tasks
 //! send the loop), `peers` (the link table: what arrives delivered to the core, what the core
 //! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
-//! clock), `persist` (the state folder). `run` below is the loop; each part of a turn is a
-//! method of `Running`. An endpoint of a new kind is a file of its own, bound in `bind`, with
-//! an `Inbound` variant if it hears anything.
+//! clock), `persist` (the state folder: restored, saved, a failed save told to the GCS).
+//! `start` restores and binds (its `StartReport` is the banner's), `Link::run` below is the
+//! loop; each part of a turn is a method of `Running`. An endpoint of a new kind is a file of
+//! its own, bound in `bind` (which adds its `Bound` line to the report), with an `Inbound`
+//! variant if it hears anything.
 
 mod endpoint;
 mod inbound;
@@ -21,7 +23,8 @@ mod persist;
 mod tcp;
 mod udp;
 
-pub use endpoint::{Endpoint, Speedup};
+pub use endpoint::{Bound, Direction, Endpoint, Speedup};
+pub use persist::{KeyOrigin, Restored, SAVE_WARNING_EVERY};
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -38,6 +41,7 @@ use crate::vehicle::Severity;
 use inbound::Inbound;
 use pacer::Pacer;
 use peers::Peers;
+use persist::FailedSaves;
 
 /// A request to stop the vehicle cleanly (Ctrl-C, SIGTERM), from any task.
 #[derive(Debug, Default)]
@@ -73,6 +77,9 @@ pub struct RunOptions {
     pub signing_file: Option<std::path::PathBuf>,
     /// Set to end the run cleanly.
     pub stop: Arc<Stop>,
+    /// The training session's end ends the run (`--exit-at-end`, for scripts); otherwise the
+    /// debrief is written and the vehicle runs on until stopped.
+    pub exit_at_end: bool,
 }
 
 /// Frames handled per loop turn before the simulation steps again.
@@ -82,19 +89,34 @@ const CHANNEL: usize = 4096;
 /// How often silent UDP peers are looked for (and the achieved speedup logged).
 const AGEING_PERIOD: Duration = Duration::from_secs(1);
 
-/// Runs the vehicle until it is stopped (`options.stop`), shut down over MAVLink, or, when
-/// recording, its training session is over or it is rebooted. A recorder sees every frame in
-/// and out and every physics step, and is finished (its debrief written) at the end.
-pub async fn run(
+/// What the start found and bound, for the start-up banner.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StartReport {
+    /// Every endpoint bound, in the order bound: the `--out` targets, then each `--listen`.
+    pub endpoints: Vec<Bound>,
+    /// What the state folder gave back.
+    pub restored: Restored,
+}
+
+/// A vehicle with its state restored and its links up, not yet running.
+pub struct Link {
+    running: Running,
+    rx: mpsc::Receiver<Inbound>,
+    options: RunOptions,
+    report: StartReport,
+}
+
+/// Restores the state folder, binds every endpoint and starts the recording (only once every
+/// link is up, so a failed start leaves no folder).
+pub async fn start(
     mut vehicle: SimVehicle,
     options: RunOptions,
     recording: Option<RecordPlan>,
-) -> std::io::Result<EndReason> {
+) -> std::io::Result<Link> {
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
-    persist::restore(&options, &mut core, &mut vehicle)?;
-    let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
-    let peers = bind(&options, &mut core, tx).await?;
-    // Every link is up: only now does a recording start (a failed start leaves no folder).
+    let restored = persist::restore(&options, &mut core, &mut vehicle)?;
+    let (tx, rx) = mpsc::channel::<Inbound>(CHANNEL);
+    let (peers, endpoints) = bind(&options, &mut core, tx).await?;
     let recorder = match recording {
         Some(plan) => Some(
             Recorder::create(&plan.dir, plan.task, &mut vehicle, plan.clock)
@@ -102,65 +124,133 @@ pub async fn run(
         ),
         None => None,
     };
-    let mut pacer = Pacer::new(
-        Speedup::from_param(vehicle.config().sim.speedup),
-        Instant::now(),
-        vehicle.time(),
-    );
-    core.set_wall_speedup(pacer.speedup().expected());
-    let mut running = Running {
-        core,
-        vehicle,
-        peers,
-        recorder,
-    };
-    let mut last_ageing = Instant::now();
-    let end = loop {
-        running.take_arrived(&mut rx);
-        running.advance(&mut pacer);
-        running.send_telemetry();
-        persist::save(&options, &mut running.core, &mut running.vehicle);
-        if let Some(end) = running.end_or_reboot(&options.stop) {
-            break end;
-        }
-        if last_ageing.elapsed() > AGEING_PERIOD {
-            last_ageing = Instant::now();
-            running.age(&pacer);
-        }
-        running.wait(&mut rx, &pacer, &options.stop).await;
-    };
-    running.finish(end).await;
-    Ok(end)
+    Ok(Link {
+        running: Running {
+            core,
+            vehicle,
+            peers,
+            recorder,
+            failed_saves: FailedSaves::default(),
+        },
+        rx,
+        options,
+        report: StartReport {
+            endpoints,
+            restored,
+        },
+    })
 }
 
-/// Binds every endpoint: the `--out` targets, then each `--listen`, in order. `tx` goes to
-/// their tasks only, so the loop's channel closes when they all end.
+/// `start`, then `Link::run` with nothing said.
+pub async fn run(
+    vehicle: SimVehicle,
+    options: RunOptions,
+    recording: Option<RecordPlan>,
+) -> std::io::Result<EndReason> {
+    start(vehicle, options, recording)
+        .await?
+        .run(&mut |_| {})
+        .await
+}
+
+impl Link {
+    pub fn report(&self) -> &StartReport {
+        &self.report
+    }
+
+    /// Runs the vehicle until it is stopped (`options.stop`) or shut down over MAVLink; with a
+    /// recording, also when rebooted, and at the training session's end with `exit_at_end`.
+    /// Without it the session's end writes the debrief and the vehicle runs on, unrecorded. A
+    /// recorder sees every frame in and out and every physics step; `say` hears (a line each)
+    /// where its debrief went.
+    pub async fn run(self, say: &mut dyn FnMut(&str)) -> std::io::Result<EndReason> {
+        let Link {
+            mut running,
+            mut rx,
+            options,
+            ..
+        } = self;
+        let mut pacer = Pacer::new(
+            Speedup::from_param(running.vehicle.config().sim.speedup),
+            Instant::now(),
+            running.vehicle.time(),
+        );
+        running.core.set_wall_speedup(pacer.speedup().expected());
+        let mut last_ageing = Instant::now();
+        let end = loop {
+            running.take_arrived(&mut rx);
+            running.advance(&mut pacer);
+            running.send_telemetry();
+            running.save(&options);
+            match running.end_or_reboot(&options.stop) {
+                Some(EndReason::SessionOver) if !options.exit_at_end => {
+                    running.close_recording(EndReason::SessionOver, say);
+                    say(KEEPS_RUNNING);
+                }
+                Some(end) => break end,
+                None => {}
+            }
+            if last_ageing.elapsed() > AGEING_PERIOD {
+                last_ageing = Instant::now();
+                running.age(&pacer);
+            }
+            running.wait(&mut rx, &pacer, &options.stop).await;
+        };
+        running.finish(end, say).await;
+        Ok(end)
+    }
+}
+
+/// What the console hears when a training session is over and the vehicle runs on.
+const KEEPS_RUNNING: &str = "The vehicle keeps running, disarmed and no longer recorded: \
+     Ctrl-C to exit (--exit-at-end exits when the session is over)";
+
+/// Binds every endpoint: the `--out` targets, then each `--listen`, in order; each one bound
+/// is a line of the banner. `tx` goes to their tasks only, so the loop's channel closes when
+/// they all end.
 async fn bind(
     options: &RunOptions,
     core: &mut MavlinkVehicle,
     tx: mpsc::Sender<Inbound>,
-) -> std::io::Result<Peers> {
+) -> std::io::Result<(Peers, Vec<Bound>)> {
     let trusted = |e: Endpoint| options.accept_unsigned.contains(&e);
+    let mavlink = |direction, address: String, trusted: bool| Bound {
+        carries: "MAVLink",
+        direction,
+        address,
+        note: if trusted {
+            "unsigned accepted (--accept-unsigned)".into()
+        } else {
+            String::new()
+        },
+    };
     let mut peers = Peers::default();
+    let mut bound = Vec::new();
     for addr in &options.outs {
-        let socket = udp::Socket::sending_to(*addr, trusted(Endpoint::Udp(*addr))).await?;
+        let trusted = trusted(Endpoint::Udp(*addr));
+        let socket = udp::Socket::sending_to(*addr, trusted).await?;
         let index = peers.add_socket(socket, &tx);
         let (link, info) = peers.add_udp(index, *addr, true);
         core.add_link_with(link, info);
         tracing::info!("sending to udp:{addr}");
+        bound.push(mavlink(Direction::SendsTo, format!("udp:{addr}"), trusted));
     }
     let tcp_ids = tcp::LinkIds::default();
     for endpoint in &options.listens {
-        match *endpoint {
+        let trusted = trusted(*endpoint);
+        let local = match *endpoint {
             Endpoint::Udp(addr) => {
-                let socket = udp::Socket::listening(addr, trusted(*endpoint)).await?;
+                let socket = udp::Socket::listening(addr, trusted).await?;
+                let local = Endpoint::Udp(socket.local_addr().unwrap_or(addr));
                 peers.add_socket(socket, &tx);
-                tracing::info!("listening on udp:{addr}");
+                tracing::info!("listening on {local}");
+                local
             }
-            Endpoint::Tcp(addr) => tcp::listen(addr, trusted(*endpoint), &tcp_ids, &tx).await?,
-        }
+            Endpoint::Tcp(addr) => Endpoint::Tcp(tcp::listen(addr, trusted, &tcp_ids, &tx).await?),
+        };
+        bound.push(mavlink(Direction::ListensOn, local.to_string(), trusted));
     }
-    Ok(peers)
+    Ok((peers, bound))
 }
 
 fn cannot_listen(e: std::io::Error, kind: &str, addr: SocketAddr) -> std::io::Error {
@@ -173,6 +263,7 @@ struct Running {
     vehicle: SimVehicle,
     peers: Peers,
     recorder: Option<Recorder>,
+    failed_saves: FailedSaves,
 }
 
 impl Running {
@@ -235,6 +326,17 @@ impl Running {
         }
     }
 
+    /// What changed, saved in the state folder.
+    fn save(&mut self, options: &RunOptions) {
+        persist::save(
+            options,
+            &mut self.core,
+            &mut self.vehicle,
+            &mut self.failed_saves,
+            Instant::now(),
+        );
+    }
+
     /// 3. Why the run ends, if it does; a reboot without a recording replaces the vehicle.
     fn end_or_reboot(&mut self, stop: &Stop) -> Option<EndReason> {
         if stop.is_requested() {
@@ -290,28 +392,37 @@ impl Running {
         }
     }
 
-    /// A clean end: the operator hears why, the record is closed and its debrief written.
-    async fn finish(mut self, end: EndReason) {
-        if self.recorder.is_some() {
-            let text = match end {
-                EndReason::SessionOver => "Training session over: writing the debrief",
-                _ => "Session recorded: writing the debrief",
-            };
-            self.vehicle.autopilot_mut().notify(Severity::Notice, text);
-        }
+    /// The recording closed with its debrief written; the GCS and `say` hear where it is.
+    fn close_recording(&mut self, end: EndReason, say: &mut dyn FnMut(&str)) {
+        let Some(r) = self.recorder.take() else {
+            return;
+        };
+        let dir = std::path::absolute(r.dir()).unwrap_or_else(|_| r.dir().to_path_buf());
+        let headline = match end {
+            EndReason::SessionOver => "Training session over",
+            _ => "Session recorded",
+        };
+        let (gcs, console) = match r.finish(&self.vehicle, end) {
+            Ok(page) => (
+                format!("{headline}: debrief in {}", dir.display()),
+                format!("{headline} ({}): debrief {}", end.word(), page.display()),
+            ),
+            Err(e) => {
+                let text = format!("{headline}: debrief not written: {e}");
+                tracing::error!("{}: {text}", dir.display());
+                (text.clone(), format!("{}: {text}", dir.display()))
+            }
+        };
+        self.vehicle.autopilot_mut().notify(Severity::Notice, gcs);
         self.core.poll(&mut self.vehicle);
         self.flush();
-        if let Some(r) = self.recorder.take() {
-            let dir = r.dir().to_path_buf();
-            match r.finish(&self.vehicle, end) {
-                Ok(page) => tracing::info!(
-                    "session recorded in {}: debrief {}",
-                    dir.display(),
-                    page.display()
-                ),
-                Err(e) => tracing::error!("{}: debrief not written: {e}", dir.display()),
-            }
-        }
+        say(&console);
+    }
+
+    /// A clean end: a recording closed (the operator hears where its debrief is), the last
+    /// frames given time to leave.
+    async fn finish(mut self, end: EndReason, say: &mut dyn FnMut(&str)) {
+        self.close_recording(end, say);
         // The TCP writers are tasks of this runtime: give them a moment to send the last frames.
         tokio::time::sleep(Duration::from_millis(200)).await;
     }

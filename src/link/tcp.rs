@@ -51,17 +51,19 @@ impl LinkIds {
     }
 }
 
-/// `--listen tcp:addr`: binds, then accepts on a task of its own.
+/// `--listen tcp:addr`: binds, then accepts on a task of its own. Returns the address bound
+/// (port 0 becomes the port the system chose).
 pub(super) async fn listen(
     addr: SocketAddr,
     trusted: bool,
     ids: &LinkIds,
     tx: &mpsc::Sender<Inbound>,
-) -> std::io::Result<()> {
+) -> std::io::Result<SocketAddr> {
     let listener = TcpListener::bind(addr)
         .await
         .map_err(|e| super::cannot_listen(e, "tcp", addr))?;
-    tracing::info!("listening on tcp:{addr}");
+    let local = listener.local_addr().unwrap_or(addr);
+    tracing::info!("listening on tcp:{local}");
     let (tx, ids) = (tx.clone(), ids.clone());
     let open = Arc::new(AtomicU64::new(0));
     tokio::spawn(async move {
@@ -89,7 +91,7 @@ pub(super) async fn listen(
             spawn_client(link, info, stream, tx.clone(), open.clone());
         }
     });
-    Ok(())
+    Ok(local)
 }
 
 fn spawn_client(

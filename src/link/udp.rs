@@ -41,6 +41,11 @@ impl Socket {
         Ok(Self::of(socket, trusted))
     }
 
+    /// The address bound (port 0 becomes the port the system chose).
+    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
     fn of(socket: UdpSocket, trusted: bool) -> Self {
         Socket {
             socket: Arc::new(socket),

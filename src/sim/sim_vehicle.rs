@@ -193,6 +193,16 @@ impl SimVehicle {
     /// A training task's instructor event: `set_param`, but persisted with the value before
     /// the session (the task's weather is not the vehicle's), and announced to the GCSes.
     pub fn set_param_for_session(&mut self, index: usize, value: f64) -> Result<(), String> {
+        for i in self.set_param_unsaved(index, value)? {
+            self.announce(i);
+        }
+        Ok(())
+    }
+
+    /// `set_param`, but persisted with the value before: what the command line sets for one
+    /// run (`--speedup`, `--instance`) is not the vehicle's memory. Returns the registry
+    /// indices set (the parameter, and its ArduPilot 4.6 partner).
+    pub fn set_param_unsaved(&mut self, index: usize, value: f64) -> Result<Vec<usize>, String> {
         let partner = crate::params::linked(index, value).map(|(j, _)| j);
         let before: Vec<(usize, f64)> = std::iter::once(index)
             .chain(partner)
@@ -200,11 +210,21 @@ impl SimVehicle {
             .map(|i| (i, self.params.value(i)))
             .collect();
         self.set_param(index, value)?;
-        for (i, v) in before {
+        for &(i, v) in &before {
             self.transient.entry(i).or_insert(v);
-            self.announce(i);
         }
-        Ok(())
+        Ok(before.into_iter().map(|(i, _)| i).collect())
+    }
+
+    /// The parameters the state folder's overlay set to other values than the parameter
+    /// files (registry order): what a start restored.
+    pub fn restored_params(&self) -> Vec<(&'static crate::params::ParamDef, f64)> {
+        self.params
+            .iter()
+            .enumerate()
+            .filter(|&(i, (_, v))| v.to_bits() != self.base.value(i).to_bits())
+            .map(|(_, item)| item)
+            .collect()
     }
 
     fn announce(&mut self, index: usize) {

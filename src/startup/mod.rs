@@ -6,17 +6,21 @@
 //!   per instance, the exposure policy, the signing key, the state folder, the recording), then
 //!   `prepare` → the `SimVehicle`, `link::RunOptions` and the recording plan, checked in the
 //!   order a start has always checked them.
+//! - `banner`: the start-up banner's lines, from what `prepare` decided and what
+//!   `link::start` found and bound.
 //! - `exposure`: who can reach the vehicle, and whether it may start unsigned.
 //! - `commands`: the other subcommands' work (a scenario flown into a folder, a sweep planned,
 //!   a parameter set checked or tabulated).
 
+pub mod banner;
 pub mod commands;
 pub mod exposure;
 pub mod vehicle;
 
+pub use banner::{StartFacts, banner};
 pub use commands::{ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep};
 pub use exposure::Exposure;
 pub use vehicle::{
-    DEFAULT_HOME, Home, Prepared, StateDir, VehicleArgs, VehiclePlan, plan, prepare, record_dir,
-    session_dir,
+    DEFAULT_HOME, Home, INSTANCE_RULE, MAX_INSTANCE, Prepared, StateDir, VehicleArgs, VehiclePlan,
+    parse_instance, plan, prepare, record_dir, session_dir,
 };

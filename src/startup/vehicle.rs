@@ -20,6 +20,7 @@ use crate::training::TrainingTask;
 use crate::vehicle::GeoPoint;
 
 use super::Exposure;
+use super::banner::{RestoredParam, Site, StartFacts};
 
 /// `--home`'s default: ArduPilot's SITL home (CMAC, Canberra).
 pub const DEFAULT_HOME: &str = "-35.363261,149.165230,584,353";
@@ -48,6 +49,8 @@ pub struct VehicleArgs {
     pub insecure: bool,
     pub record: Option<PathBuf>,
     pub training: Option<String>,
+    /// `--exit-at-end`: the training session's end ends the process (for scripts).
+    pub exit_at_end: bool,
 }
 
 impl Default for VehicleArgs {
@@ -70,6 +73,7 @@ impl Default for VehicleArgs {
             insecure: false,
             record: None,
             training: None,
+            exit_at_end: false,
         }
     }
 }
@@ -81,30 +85,66 @@ pub struct Home {
     pub heading_deg: f64,
 }
 
+/// `--home`'s four fields: name, allowed range (inclusive) and what the number is.
+const HOME_FIELDS: [(&str, f64, f64, &str); 4] = [
+    ("latitude", -90.0, 90.0, "degrees, north positive"),
+    ("longitude", -180.0, 180.0, "degrees, east positive"),
+    // Below the Dead Sea's shore to above Everest.
+    ("altitude", -1000.0, 10_000.0, "metres above mean sea level"),
+    ("heading", 0.0, 360.0, "degrees clockwise from north"),
+];
+
 impl Home {
-    /// `LAT,LON,ALT,HEADING` (degrees, metres AMSL, degrees), as `--home` takes it.
+    /// `LAT,LON,ALT,HEADING` (degrees, metres AMSL, degrees), as `--home` takes it. A refusal
+    /// names the field, its value and its range.
     pub fn parse(text: &str) -> Result<Home, String> {
-        let values: Vec<f64> = text
-            .split(',')
-            .map(|x| x.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| format!("--home {text}: {e}"))?;
-        let [lat, lon, alt, heading] = values[..] else {
-            return Err(format!("--home {text}: expected LAT,LON,ALT,HEADING"));
-        };
-        let origin = GeoPoint {
-            lat_deg: lat,
-            lon_deg: lon,
-            alt_m: alt,
-        };
-        if !origin.is_valid() || !heading.is_finite() {
-            return Err(format!("--home {text}: not a valid location and heading"));
+        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+        if fields.len() != HOME_FIELDS.len() {
+            return Err(format!(
+                "--home {text}: expected LAT,LON,ALT,HEADING (4 numbers, got {})",
+                fields.len()
+            ));
         }
+        let mut values = [0.0; 4];
+        for ((value, field), (name, min, max, what)) in
+            values.iter_mut().zip(&fields).zip(HOME_FIELDS)
+        {
+            let x: f64 = field.parse().map_err(|_| {
+                format!("--home {text}: the {name} `{field}` is not a number ({what})")
+            })?;
+            // NaN is in no range.
+            if !(min..=max).contains(&x) {
+                return Err(format!(
+                    "--home {text}: the {name} {field} must be {min}–{max} ({what})"
+                ));
+            }
+            *value = x;
+        }
+        let [lat_deg, lon_deg, alt_m, heading_deg] = values;
         Ok(Home {
-            origin,
-            heading_deg: heading,
+            origin: GeoPoint {
+                lat_deg,
+                lon_deg,
+                alt_m,
+            },
+            heading_deg,
         })
     }
+}
+
+/// The largest `--instance`: its system id, instance + 1, is the last a vehicle may have.
+pub const MAX_INSTANCE: u16 = 253;
+/// What `--instance` accepts, in its refusals.
+pub const INSTANCE_RULE: &str = "must be 0–253 (system id = instance + 1, so 1–254; every \
+     default port + 10·instance)";
+
+/// `--instance` as clap reads it: a whole number 0–253, refused with `INSTANCE_RULE`.
+pub fn parse_instance(text: &str) -> Result<u16, String> {
+    text.trim()
+        .parse::<u16>()
+        .ok()
+        .filter(|&n| n <= MAX_INSTANCE)
+        .ok_or_else(|| INSTANCE_RULE.to_string())
 }
 
 /// The state folder: what changed over MAVLink persists here.
@@ -135,10 +175,11 @@ impl StateDir {
         self.0.join("signing.toml")
     }
 
-    /// `--wipe`: forgets the parameters and the mission (the signing key stays: a wipe must not
-    /// open a keyed vehicle).
+    /// `--wipe`: forgets everything saved — the parameters, the mission and the signing key —
+    /// as ArduPilot's `-w` wipes its whole storage, where its key lives. Anything else in the
+    /// folder (logs) stays.
     pub fn wipe(&self) -> Result<(), String> {
-        for file in [self.params_file(), self.mission_file()] {
+        for file in [self.params_file(), self.mission_file(), self.signing_file()] {
             if file.exists() {
                 std::fs::remove_file(&file)
                     .map_err(|e| format!("{}: cannot wipe: {e}", file.display()))?;
@@ -171,13 +212,18 @@ pub struct VehiclePlan {
     pub record: Option<PathBuf>,
     /// Chosen at the start: a later SIM_SPEEDUP change keeps this clock.
     pub tlog_clock: TlogClock,
+    /// `--signing-key` as given (the banner names it).
+    pub signing_key_file: Option<PathBuf>,
+    pub exit_at_end: bool,
 }
 
 /// `run`'s options, checked and decided. Reads the key file and whether a key is stored.
 pub fn plan(args: &VehicleArgs) -> Result<VehiclePlan, String> {
     let home = Home::parse(&args.home)?;
-    // Past instance 253 SYSID_THISMAV's range refuses the start later: wrap, never panic.
-    let port_offset = 10u16.wrapping_mul(args.instance);
+    if args.instance > MAX_INSTANCE {
+        return Err(format!("--instance {}: {INSTANCE_RULE}", args.instance));
+    }
+    let port_offset = 10 * args.instance;
     let outs = outs(&args.outs, port_offset)?;
     let listens = if args.listens.is_empty() {
         vec![Endpoint::Tcp(loopback(
@@ -209,7 +255,8 @@ pub fn plan(args: &VehicleArgs) -> Result<VehiclePlan, String> {
         Some(file) => Some(read_key(file)?),
         None => None,
     };
-    let keyed = signing_key.is_some() || state.signing_file().exists();
+    // `--wipe` forgets a stored key before anything listens.
+    let keyed = signing_key.is_some() || (!args.wipe && state.signing_file().exists());
     let mut param_files = vec![args.base_params.clone()];
     param_files.extend(args.params.iter().cloned());
     Ok(VehiclePlan {
@@ -232,6 +279,8 @@ pub fn plan(args: &VehicleArgs) -> Result<VehiclePlan, String> {
         } else {
             TlogClock::Simulated
         },
+        signing_key_file: args.signing_key.clone(),
+        exit_at_end: args.exit_at_end,
     })
 }
 
@@ -278,11 +327,12 @@ pub fn session_dir(task: &str, unix_us: u64) -> PathBuf {
     PathBuf::from(format!("sessions/{task}-{seconds}Z"))
 }
 
-/// What `link::run` takes.
+/// What `link::start` takes, and what the banner says of it.
 pub struct Prepared {
     pub vehicle: SimVehicle,
     pub options: RunOptions,
     pub recording: Option<crate::record::Plan>,
+    pub banner: StartFacts,
 }
 
 /// Wipes, builds the vehicle, loads the scenario's facade and the training task, chooses the
@@ -301,6 +351,7 @@ pub fn prepare(
         plan.home.origin,
         plan.home.heading_deg.to_radians(),
     )?;
+    let restored = RestoredParam::of(&vehicle);
     if let Some(name) = &plan.scenario {
         let file = &Shipped::Scenario.find(name)?;
         let facade = Scenario::load(file)?.facade().ok_or_else(|| {
@@ -321,9 +372,10 @@ pub fn prepare(
         }
         None => None,
     };
-    vehicle.set_param(Key::SIM_SPEEDUP.index(), plan.speedup.as_param())?;
+    // For this run only: the next one starts from its own command line.
+    vehicle.set_param_unsaved(Key::SIM_SPEEDUP.index(), plan.speedup.as_param())?;
     if let Some(sysid) = plan.sysid {
-        vehicle.set_param(Key::VEHICLE_SYSID.index(), sysid)?;
+        vehicle.set_param_unsaved(Key::VEHICLE_SYSID.index(), sysid)?;
     }
     let unix_epoch_us = crate::wall_clock::unix_micros();
     let dir = record_dir(
@@ -331,6 +383,11 @@ pub fn prepare(
         task.as_ref().map(|t| t.name.as_str()),
         unix_epoch_us,
     );
+    let site = match (&task, &plan.scenario) {
+        (Some(t), _) => Site::Training(t.name.clone()),
+        (None, Some(name)) => Site::Scenario(name.clone()),
+        (None, None) => Site::None,
+    };
     let recording = match dir {
         Some(dir) => {
             crate::record::check_folder(&dir)?;
@@ -342,6 +399,18 @@ pub fn prepare(
             })
         }
         None => None,
+    };
+    let banner = StartFacts {
+        sysid: vehicle.autopilot().sysid(),
+        state: plan.state.clone(),
+        wiped: plan.wipe,
+        restored,
+        home: plan.home,
+        site,
+        speedup: plan.speedup,
+        signing_key_file: plan.signing_key_file.clone(),
+        recording: recording.as_ref().map(|r| r.dir.clone()),
+        exit_at_end: plan.exit_at_end,
     };
     if let Some(warning) = plan.exposure.check()? {
         say(warning);
@@ -355,11 +424,13 @@ pub fn prepare(
         accept_unsigned: plan.accept_unsigned,
         signing_file: Some(plan.state.signing_file()),
         stop: Arc::new(Stop::default()),
+        exit_at_end: plan.exit_at_end,
     };
     Ok(Prepared {
         vehicle,
         options,
         recording,
+        banner,
     })
 }
 
@@ -388,18 +459,73 @@ mod tests {
         assert_eq!(Home::parse(" 1, 2 ,3,4").unwrap().heading_deg, 4.0);
         assert_eq!(
             Home::parse("1,2,3").unwrap_err(),
-            "--home 1,2,3: expected LAT,LON,ALT,HEADING"
+            "--home 1,2,3: expected LAT,LON,ALT,HEADING (4 numbers, got 3)"
         );
         assert_eq!(
             Home::parse("1,x,3,4").unwrap_err(),
-            "--home 1,x,3,4: invalid float literal"
+            "--home 1,x,3,4: the longitude `x` is not a number (degrees, east positive)"
         );
-        for bad in ["91,0,0,0", "0,181,0,0", "0,0,0,inf", "0,0,NaN,0"] {
+        // Each field is named with its range; both ends are allowed.
+        for (bad, why) in [
+            (
+                "95,0,0,0",
+                "the latitude 95 must be -90–90 (degrees, north positive)",
+            ),
+            (
+                "0,181,0,0",
+                "the longitude 181 must be -180–180 (degrees, east positive)",
+            ),
+            (
+                "0,0,NaN,0",
+                "the altitude NaN must be -1000–10000 (metres above mean sea level)",
+            ),
+            (
+                "0,0,0,400",
+                "the heading 400 must be 0–360 (degrees clockwise from north)",
+            ),
+            (
+                "0,0,0,-1",
+                "the heading -1 must be 0–360 (degrees clockwise from north)",
+            ),
+            (
+                "0,0,0,inf",
+                "the heading inf must be 0–360 (degrees clockwise from north)",
+            ),
+        ] {
             assert_eq!(
                 Home::parse(bad).unwrap_err(),
-                format!("--home {bad}: not a valid location and heading")
+                format!("--home {bad}: {why}")
             );
         }
+        for good in ["-90,-180,-1000,0", "90,180,10000,360"] {
+            assert!(Home::parse(good).is_ok(), "{good}");
+        }
+    }
+
+    #[test]
+    fn instance_is_0_to_253_and_a_refusal_says_why() {
+        assert_eq!(parse_instance("0"), Ok(0));
+        assert_eq!(parse_instance("253"), Ok(253));
+        for bad in ["254", "6000", "-1", "x", "65536"] {
+            assert_eq!(parse_instance(bad).unwrap_err(), INSTANCE_RULE, "{bad}");
+        }
+        assert!(INSTANCE_RULE.starts_with("must be 0–253 (system id = instance + 1"));
+        // The plan refuses it too (a caller other than clap), naming the option.
+        assert_eq!(
+            plan(&VehicleArgs {
+                instance: 6000,
+                ..VehicleArgs::default()
+            })
+            .unwrap_err(),
+            format!("--instance 6000: {INSTANCE_RULE}")
+        );
+        let last = plan(&VehicleArgs {
+            instance: MAX_INSTANCE,
+            ..VehicleArgs::default()
+        })
+        .unwrap();
+        assert_eq!(last.sysid, Some(254.0));
+        assert_eq!(last.outs, vec![loopback(14550 + 2530)]);
     }
 
     #[test]
@@ -437,14 +563,6 @@ mod tests {
         assert_eq!(
             given.state.params_file(),
             PathBuf::from("elsewhere/params.toml")
-        );
-        // A far instance does not panic on its ports; SYSID_THISMAV's range refuses it later.
-        assert!(
-            plan(&VehicleArgs {
-                instance: u16::MAX,
-                ..VehicleArgs::default()
-            })
-            .is_ok()
         );
     }
 
@@ -611,21 +729,41 @@ mod tests {
     }
 
     #[test]
-    fn wipe_forgets_parameters_and_mission_but_not_the_key() {
+    fn wipe_forgets_parameters_mission_and_key_and_nothing_else() {
         let dir = tempfile::tempdir().unwrap();
         let state = StateDir(dir.path().to_path_buf());
         state.wipe().unwrap(); // nothing there yet: fine
+        let other = dir.path().join("notes.txt");
         for f in [
             state.params_file(),
             state.mission_file(),
             state.signing_file(),
+            other.clone(),
         ] {
             std::fs::write(f, "").unwrap();
         }
         state.wipe().unwrap();
         assert!(!state.params_file().exists());
         assert!(!state.mission_file().exists());
-        assert!(state.signing_file().exists());
+        assert!(!state.signing_file().exists());
+        assert!(other.exists());
+    }
+
+    #[test]
+    fn a_wiped_stored_key_does_not_count_as_keyed() {
+        let state = tempfile::tempdir().unwrap();
+        std::fs::write(state.path().join("signing.toml"), "").unwrap();
+        let remote = VehicleArgs {
+            listens: vec![tcp("0.0.0.0:5999")],
+            allow_remote: true,
+            ..args_in(state.path())
+        };
+        assert_eq!(plan(&remote).unwrap().exposure, Exposure::RemoteSigned);
+        let wiped = VehicleArgs {
+            wipe: true,
+            ..remote
+        };
+        assert_eq!(plan(&wiped).unwrap().exposure, Exposure::RemoteUnsigned);
     }
 
     #[test]
@@ -639,9 +777,14 @@ mod tests {
         };
         let takeoff_alt = |args: &VehicleArgs| {
             std::fs::write(&stored, "[vehicle]\ntakeoff_alt_m = 7\n").unwrap();
-            let prepared = prepare(plan(args).unwrap(), &mut |s| panic!("said {s}")).unwrap();
+            let mut prepared = prepare(plan(args).unwrap(), &mut |s| panic!("said {s}")).unwrap();
             assert_eq!(prepared.vehicle.autopilot().sysid(), 5);
             assert_eq!(prepared.vehicle.config().sim.speedup, 3.0);
+            // The command line's speedup and system id are this run's, never saved.
+            let (_, overlay) = prepared.vehicle.take_param_overlay().expect("changed");
+            assert!(!overlay.contains("speedup"), "{overlay}");
+            assert!(!overlay.contains("sysid"), "{overlay}");
+            assert_eq!(prepared.banner.sysid, 5);
             assert_eq!(prepared.options.outs, vec![loopback(14590)]);
             assert_eq!(
                 prepared.options.signing_file,

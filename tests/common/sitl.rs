@@ -78,3 +78,15 @@ pub fn is_version_ack(m: &MavMessage) -> bool {
     matches!(m, MavMessage::COMMAND_ACK(a) if a.command == MavCmd::MAV_CMD_REQUEST_MESSAGE
         && a.result == MavResult::MAV_RESULT_ACCEPTED)
 }
+
+/// The process's exit status, failing (and killing it) if it runs `seconds` longer.
+pub fn exit_within(sitl: &mut Sitl, seconds: u64) -> std::process::ExitStatus {
+    let end = Instant::now() + Duration::from_secs(seconds);
+    loop {
+        if let Some(status) = sitl.0.try_wait().unwrap() {
+            return status;
+        }
+        assert!(Instant::now() < end, "still running after {seconds} s");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}

@@ -109,11 +109,18 @@ def test_a_pymavlink_operator_flies_the_paper_task_and_gets_a_debrief(sitl_facto
                                   mavlink.MAV_PARAM_TYPE_REAL32)
     instructor.recv("PARAM_VALUE", 5, cond=lambda m: m.param_id == "SIM_WIND_TURB"
                     and abs(m.param_value - 0.5) < 1e-6, what="SIM_WIND_TURB 0.5 echoed")
-    # Landed and disarmed: the session is over, the debrief written, the simulator exits.
-    c.recv("STATUSTEXT", 90, cond=lambda m: "Training session over" in m.text,
-           what="the end of the session")
-    assert s.proc.wait(timeout=30) == 0
+    # Landed and disarmed: the session is over and the debrief written; the vehicle runs on
+    # (the GCS keeps its link) until it is stopped.
+    over = c.recv("STATUSTEXT", 90, cond=lambda m: "Training session over" in m.text,
+                  what="the end of the session")
     ended = time.time()
+    assert over.text.startswith("Training session over: debrief in "), over.text
+    assert (session / "debrief.json").exists()
+    c.recv("HEARTBEAT", 5, cond=lambda m: m.get_srcSystem() == 1, what="a heartbeat after the end")
+    time.sleep(2)
+    assert s.proc.poll() is None, "the vehicle exited at the session's end"
+    s.proc.terminate()
+    assert s.proc.wait(timeout=30) == 0
 
     d = json.loads((session / "debrief.json").read_text())
     assert d["schema"] == "firedrone-sitl/debrief/1"
