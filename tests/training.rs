@@ -565,13 +565,8 @@ fn a_tasks_events_are_announced_to_the_gcs_but_never_persisted() {
         .collect();
     assert_eq!(values, vec![6.0]);
     assert_eq!(g.vehicle.config().wind.speed, 6.0, "in force");
-    // Persisted as before the session: the next run has no wind.
-    let (_, overlay) = g
-        .vehicle
-        .take_param_overlay()
-        .expect("the overlay is written");
-    assert!(!overlay.contains("speed_mps"), "{overlay}");
-    assert!(!overlay.contains("turbulence"), "{overlay}");
+    // Persisted as before the session: nothing new to write, the next run has no wind.
+    assert_eq!(g.vehicle.take_param_overlay(), None);
     // A GCS that sets it makes it the vehicle's own.
     assert!(g.set_param("SIM_WIND_SPD", 6.0));
     let (_, overlay) = g.vehicle.take_param_overlay().unwrap();

@@ -226,6 +226,39 @@ mod tests {
     }
 
     #[test]
+    fn what_is_set_for_this_run_only_is_never_written_nor_warned_of() {
+        let (_dir, mut vehicle, options) = unsavable();
+        let mut core = MavlinkVehicle::new(0);
+        let mut failed = FailedSaves::default();
+        let speedup = Key::SIM_SPEEDUP.index();
+        let wind = Key::WIND_SPEED_MPS.index();
+        vehicle.set_param_unsaved(speedup, 10.0).unwrap();
+        // Two instructor events on one parameter: what persists is still the value before.
+        vehicle.set_param_unsaved(wind, 3.0).unwrap();
+        vehicle.set_param_unsaved(wind, 5.0).unwrap();
+        assert_eq!(vehicle.config().wind.speed, 5.0);
+        save(
+            &options,
+            &mut core,
+            &mut vehicle,
+            &mut failed,
+            Instant::now(),
+        );
+        assert!(warnings(&mut vehicle).is_empty());
+        assert_eq!(vehicle.take_param_overlay(), None);
+        // A GCS's change is the vehicle's: written with the run's own left out.
+        vehicle
+            .set_param(Key::LAUNCHER_ROUNDS.index(), 2.0)
+            .unwrap();
+        let (_, overlay) = vehicle.take_param_overlay().unwrap();
+        assert!(overlay.contains("rounds = 2.0"), "{overlay}");
+        assert!(
+            !overlay.contains("speedup") && !overlay.contains("speed_mps"),
+            "{overlay}"
+        );
+    }
+
+    #[test]
     fn nothing_unsaved_nothing_said() {
         let (_dir, mut vehicle, options) = unsavable();
         let mut core = MavlinkVehicle::new(0);

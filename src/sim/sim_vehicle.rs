@@ -204,16 +204,25 @@ impl SimVehicle {
     /// indices set (the parameter, and its ArduPilot 4.6 partner).
     pub fn set_param_unsaved(&mut self, index: usize, value: f64) -> Result<Vec<usize>, String> {
         let partner = crate::params::linked(index, value).map(|(j, _)| j);
-        let before: Vec<(usize, f64)> = std::iter::once(index)
+        // What persists for each: the value kept for it already (a second event on the same
+        // parameter), else its value now.
+        let kept: Vec<(usize, f64)> = std::iter::once(index)
             .chain(partner)
             .filter(|&i| i < PARAMS.len())
-            .map(|i| (i, self.params.value(i)))
+            .map(|i| {
+                let now = self.params.value(i);
+                (i, self.transient.get(&i).copied().unwrap_or(now))
+            })
             .collect();
+        let was_dirty = self.params_dirty;
         self.set_param(index, value)?;
-        for &(i, v) in &before {
-            self.transient.entry(i).or_insert(v);
+        for &(i, v) in &kept {
+            self.transient.insert(i, v);
         }
-        Ok(before.into_iter().map(|(i, _)| i).collect())
+        // What persists is unchanged: nothing new to write (an unwritable state folder is not
+        // told of a change it never had to hold).
+        self.params_dirty = was_dirty;
+        Ok(kept.into_iter().map(|(i, _)| i).collect())
     }
 
     /// The parameters the state folder's overlay set to other values than the parameter

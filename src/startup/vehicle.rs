@@ -781,9 +781,11 @@ mod tests {
             assert_eq!(prepared.vehicle.autopilot().sysid(), 5);
             assert_eq!(prepared.vehicle.config().sim.speedup, 3.0);
             // The command line's speedup and system id are this run's, never saved.
-            let (_, overlay) = prepared.vehicle.take_param_overlay().expect("changed");
-            assert!(!overlay.contains("speedup"), "{overlay}");
-            assert!(!overlay.contains("sysid"), "{overlay}");
+            assert_eq!(
+                prepared.vehicle.take_param_overlay(),
+                None,
+                "nothing to save"
+            );
             assert_eq!(prepared.banner.sysid, 5);
             assert_eq!(prepared.options.outs, vec![loopback(14590)]);
             assert_eq!(
