@@ -1,7 +1,8 @@
 //! The vehicle's start as a newcomer meets it, through the binary: the banner on stdout (plain
 //! text in a pipe, logs on stderr without colour codes), what a state folder gave back and a
-//! stored signing key said loudly, `--wipe` forgetting the key, a training session's end that
-//! leaves the vehicle running, and option errors that name the option and the field.
+//! stored signing key said loudly, `--wipe` forgetting the key, a parameter that cannot be
+//! saved told to the GCS, a training session's end that leaves the vehicle running, and option
+//! errors that name the option and the field.
 
 mod common;
 
@@ -493,4 +494,74 @@ fn an_option_error_names_the_option_the_field_and_the_range() {
         ),
         "{e}"
     );
+}
+
+/// Every message the vehicle sends `c` until `done` accepts what came, sending `msg` every
+/// 300 ms meanwhile; None if `seconds` pass first.
+fn heard_while_sending(
+    c: &UdpSocket,
+    msg: &MavMessage,
+    seconds: u64,
+    done: impl Fn(&[MavMessage]) -> bool,
+) -> Option<Vec<MavMessage>> {
+    let frame = encode(255, 190, 0, msg);
+    let end = Instant::now() + Duration::from_secs(seconds);
+    let mut heard = Vec::new();
+    let mut buf = [0u8; 65_536];
+    c.set_read_timeout(Some(Duration::from_millis(20))).unwrap();
+    let mut next_send = Instant::now();
+    while Instant::now() < end {
+        if Instant::now() >= next_send {
+            let _ = c.send(&frame);
+            next_send = Instant::now() + Duration::from_millis(300);
+        }
+        if let Ok(n) = c.recv(&mut buf) {
+            heard.extend(
+                split_datagram(&buf[..n])
+                    .into_iter()
+                    .filter_map(|f| f.message),
+            );
+            if done(&heard) {
+                return Some(heard);
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn a_parameter_that_cannot_be_saved_applies_and_the_gcs_is_told_why() {
+    let root = tempfile::tempdir().unwrap();
+    // A state "folder" that is a file: nothing can be saved under it.
+    let blocked = root.path().join("not-a-folder");
+    std::fs::write(&blocked, "").unwrap();
+    let mut cmd = run_command(&blocked);
+    // --speedup is this run's: it leaves nothing to save, so nothing to warn of at the start.
+    cmd.args(["--listen=udp:127.0.0.1:0", "--out=none", "--speedup=2"]);
+    let started = start(cmd);
+    let c = client(udp_listen_port(&started.banner()));
+    let wind = MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: 3.0,
+        target_system: 1,
+        target_component: 1,
+        param_id: "SIM_WIND_SPD".into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    });
+    let not_saved = |t: &str| t.starts_with("Not saved (parameters; in force until restart): ");
+    let heard = heard_while_sending(&c, &wind, 20, |heard| {
+        Gcs::status_texts(heard).iter().any(|t| not_saved(t))
+    })
+    .expect("no STATUSTEXT about the failed save");
+    // Echoed at its new value: in force all the same.
+    assert!(heard.iter().any(|m| matches!(m, MavMessage::PARAM_VALUE(p)
+        if p.param_id.to_str().unwrap() == "SIM_WIND_SPD" && p.param_value == 3.0)));
+    let texts = Gcs::status_texts(&heard);
+    let told: Vec<&String> = texts.iter().filter(|t| not_saved(t)).collect();
+    assert_eq!(told.len(), 1, "{texts:?}");
+    assert!(
+        told[0].contains("not-a-folder/params.toml: "),
+        "names the file and the reason: {}",
+        told[0]
+    );
+    assert!(started.terminate().0.success());
 }
