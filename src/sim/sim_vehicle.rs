@@ -193,18 +193,47 @@ impl SimVehicle {
     /// A training task's instructor event: `set_param`, but persisted with the value before
     /// the session (the task's weather is not the vehicle's), and announced to the GCSes.
     pub fn set_param_for_session(&mut self, index: usize, value: f64) -> Result<(), String> {
-        let partner = crate::params::linked(index, value).map(|(j, _)| j);
-        let before: Vec<(usize, f64)> = std::iter::once(index)
-            .chain(partner)
-            .filter(|&i| i < PARAMS.len())
-            .map(|i| (i, self.params.value(i)))
-            .collect();
-        self.set_param(index, value)?;
-        for (i, v) in before {
-            self.transient.entry(i).or_insert(v);
+        for i in self.set_param_unsaved(index, value)? {
             self.announce(i);
         }
         Ok(())
+    }
+
+    /// `set_param`, but persisted with the value before: what the command line sets for one
+    /// run (`--speedup`, `--instance`) is not the vehicle's memory. Returns the registry
+    /// indices set (the parameter, and its ArduPilot 4.6 partner).
+    pub fn set_param_unsaved(&mut self, index: usize, value: f64) -> Result<Vec<usize>, String> {
+        let partner = crate::params::linked(index, value).map(|(j, _)| j);
+        // What persists for each: the value kept for it already (a second event on the same
+        // parameter), else its value now.
+        let kept: Vec<(usize, f64)> = std::iter::once(index)
+            .chain(partner)
+            .filter(|&i| i < PARAMS.len())
+            .map(|i| {
+                let now = self.params.value(i);
+                (i, self.transient.get(&i).copied().unwrap_or(now))
+            })
+            .collect();
+        let was_dirty = self.params_dirty;
+        self.set_param(index, value)?;
+        for &(i, v) in &kept {
+            self.transient.insert(i, v);
+        }
+        // What persists is unchanged: nothing new to write (an unwritable state folder is not
+        // told of a change it never had to hold).
+        self.params_dirty = was_dirty;
+        Ok(kept.into_iter().map(|(i, _)| i).collect())
+    }
+
+    /// The parameters the state folder's overlay set to other values than the parameter
+    /// files (registry order): what a start restored.
+    pub fn restored_params(&self) -> Vec<(&'static crate::params::ParamDef, f64)> {
+        self.params
+            .iter()
+            .enumerate()
+            .filter(|&(i, (_, v))| v.to_bits() != self.base.value(i).to_bits())
+            .map(|(_, item)| item)
+            .collect()
     }
 
     fn announce(&mut self, index: usize) {
