@@ -13,6 +13,7 @@ pub mod faults;
 pub mod files;
 pub mod frames;
 pub mod link;
+pub mod log_files;
 pub mod mavlink;
 pub mod params;
 pub mod record;

@@ -29,6 +29,7 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::mpsc;
 
+use crate::log_files::{LOGS_DIR, VehicleLogs};
 use crate::mavlink::MavlinkVehicle;
 use crate::mavlink::codec::Frame;
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
@@ -71,6 +72,8 @@ pub struct RunOptions {
     pub accept_unsigned: Vec<Endpoint>,
     /// Where the signing key and timestamp persist (mode 0600).
     pub signing_file: Option<std::path::PathBuf>,
+    /// Where the DataFlash logs go (the state folder's `logs/`).
+    pub logs_dir: Option<std::path::PathBuf>,
     /// Set to end the run cleanly.
     pub stop: Arc<Stop>,
 }
@@ -94,6 +97,10 @@ pub async fn run(
     persist::restore(&options, &mut core, &mut vehicle)?;
     let (tx, mut rx) = mpsc::channel::<Inbound>(CHANNEL);
     let peers = bind(&options, &mut core, tx).await?;
+    // The state folder's logs, and the session's too.
+    let log_dirs = options.logs_dir.iter().cloned();
+    let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
+    let logs = VehicleLogs::new(log_dirs.collect(), &vehicle);
     // Every link is up: only now does a recording start (a failed start leaves no folder).
     let recorder = match recording {
         Some(plan) => Some(
@@ -113,6 +120,7 @@ pub async fn run(
         vehicle,
         peers,
         recorder,
+        logs,
     };
     let mut last_ageing = Instant::now();
     let end = loop {
@@ -173,6 +181,7 @@ struct Running {
     vehicle: SimVehicle,
     peers: Peers,
     recorder: Option<Recorder>,
+    logs: VehicleLogs,
 }
 
 impl Running {
@@ -214,6 +223,7 @@ impl Running {
         let turn = pacer.turn(Instant::now(), self.vehicle.time());
         while self.vehicle.time() < turn.until {
             self.vehicle.step();
+            self.logs.after_step(&self.vehicle);
             if let Some(r) = self.recorder.as_mut() {
                 r.after_step(&mut self.vehicle);
             }
@@ -223,12 +233,17 @@ impl Running {
         }
     }
 
-    /// The core's telemetry for the new time, out; the recorder's files flushed.
+    /// The core's telemetry for the new time and the log protocol's answers, out; the logs
+    /// and the recorder's files flushed.
     fn send_telemetry(&mut self) {
         let unix_us = crate::wall_clock::unix_micros();
         self.core
             .set_wall_clock(unix_us, self.vehicle.autopilot().sysid());
         self.core.poll(&mut self.vehicle);
+        self.core.serve_logs(self.logs.store(), &self.vehicle);
+        let busy = self.core.log_transfer_busy();
+        self.logs
+            .after_turn(&self.vehicle, self.core.mission_items(), busy);
         self.flush();
         if let Some(r) = self.recorder.as_mut() {
             r.flush();
@@ -253,6 +268,7 @@ impl Running {
             }
             match self.vehicle.rebooted() {
                 Ok(v) => {
+                    self.logs.restart(&self.vehicle, &v);
                     self.vehicle = v;
                     self.core.install_mission(&mut self.vehicle);
                     tracing::info!("rebooted");
@@ -301,6 +317,7 @@ impl Running {
         }
         self.core.poll(&mut self.vehicle);
         self.flush();
+        self.logs.finish(&self.vehicle);
         if let Some(r) = self.recorder.take() {
             let dir = r.dir().to_path_buf();
             match r.finish(&self.vehicle, end) {

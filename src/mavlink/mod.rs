@@ -20,6 +20,8 @@ pub mod tlog;
 
 pub use endpoint::{MavlinkVehicle, Outgoing};
 pub use outbox::LinkId;
+/// The log protocol's view of the vehicle's logs, which the edge implements over its files.
+pub use services::logs::{LOG_DATA_LEN, LogInfo, LogStore, Read as LogRead};
 /// A mission item as the wire carried it (what DataFlash CMD rows log), and the autopilot's
 /// plan made from such items.
 pub use services::mission::{WireItem, plan_of as mission_plan_of};

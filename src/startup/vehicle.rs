@@ -135,6 +135,11 @@ impl StateDir {
         self.0.join("signing.toml")
     }
 
+    /// The DataFlash logs, numbered as ArduPilot numbers them (`crate::log_files`).
+    pub fn logs_dir(&self) -> PathBuf {
+        self.0.join(crate::log_files::LOGS_DIR)
+    }
+
     /// `--wipe`: forgets the parameters and the mission (the signing key stays: a wipe must not
     /// open a keyed vehicle).
     pub fn wipe(&self) -> Result<(), String> {
@@ -354,6 +359,7 @@ pub fn prepare(
         signing_key: plan.signing_key,
         accept_unsigned: plan.accept_unsigned,
         signing_file: Some(plan.state.signing_file()),
+        logs_dir: Some(plan.state.logs_dir()),
         stop: Arc::new(Stop::default()),
     };
     Ok(Prepared {

@@ -7,6 +7,7 @@ use crate::mavlink::identity::AUTOPILOT_COMPONENT;
 use crate::mavlink::outbox::{LinkId, Outbox};
 use crate::mavlink::services::announcements::Announcements;
 use crate::mavlink::services::command::autopilot::AutopilotCommands;
+use crate::mavlink::services::logs::{LogService, LogStore};
 use crate::mavlink::services::mission::MissionService;
 use crate::mavlink::services::params;
 use crate::mavlink::services::signing::{DropCounts, LinkInfo, SigningService};
@@ -29,6 +30,7 @@ pub struct MavlinkVehicle {
     sticks: SticksService,
     signing: SigningService,
     announcements: Announcements,
+    logs: LogService,
 }
 
 impl MavlinkVehicle {
@@ -43,6 +45,7 @@ impl MavlinkVehicle {
             sticks: SticksService::default(),
             signing: SigningService::default(),
             announcements: Announcements::default(),
+            logs: LogService::default(),
         }
     }
 
@@ -55,6 +58,26 @@ impl MavlinkVehicle {
         self.missions.poll(v, &mut out);
         self.streams.poll(self.links.keys().copied(), v, &mut out);
         self.send(out);
+    }
+
+    /// The log protocol's requests since the last call and what it has due, answered from
+    /// `store` (the edge's logs). Call it every turn, after `poll`.
+    pub fn serve_logs(&mut self, store: &mut dyn LogStore, v: &SimVehicle) {
+        let mut out = Outbox::new(v.autopilot().sysid(), AUTOPILOT_COMPONENT);
+        self.logs
+            .serve(store, v.autopilot().is_armed(), v.time(), &mut out);
+        self.send(out);
+    }
+
+    /// Whether a log listing or transfer is under way.
+    pub fn log_transfer_busy(&self) -> bool {
+        self.logs.busy()
+    }
+
+    /// The stored mission as its items are on the wire (home first): what the DataFlash log
+    /// lists as CMD rows.
+    pub fn mission_items(&self) -> &[crate::mavlink::WireItem] {
+        self.missions.items()
     }
 
     pub fn take_outgoing(&mut self) -> Vec<Outgoing> {

@@ -135,6 +135,18 @@ impl MavlinkVehicle {
             M::MISSION_SET_CURRENT(m) if to_autopilot(m.target_system, m.target_component) => {
                 self.missions.set_current(m, v, out)
             }
+            M::LOG_REQUEST_LIST(m) if to_autopilot(m.target_system, m.target_component) => {
+                self.logs.request_list(peer, m)
+            }
+            M::LOG_REQUEST_DATA(m) if to_autopilot(m.target_system, m.target_component) => {
+                self.logs.request_data(peer, m)
+            }
+            M::LOG_ERASE(m) if to_autopilot(m.target_system, m.target_component) => {
+                self.logs.erase(peer)
+            }
+            M::LOG_REQUEST_END(m) if to_autopilot(m.target_system, m.target_component) => {
+                self.logs.request_end(peer)
+            }
             _ => {}
         }
     }

@@ -15,6 +15,7 @@ pub mod announcements;
 pub mod command;
 pub mod ftp;
 pub mod guided;
+pub mod logs;
 pub mod mission;
 pub mod params;
 pub mod signing;

@@ -63,6 +63,11 @@ impl MissionService {
         }
     }
 
+    /// The stored mission's items (home first).
+    pub fn items(&self) -> &[WireItem] {
+        &self.protocol.stored().items
+    }
+
     /// The stored mission as TOML, if it changed since the last call.
     pub fn take_to_persist(&mut self) -> Option<String> {
         if !self.protocol.take_changed() {
