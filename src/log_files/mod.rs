@@ -60,15 +60,17 @@ impl VehicleLogs {
         self.bytes.clear();
         // Writing into a Vec cannot fail.
         let _ = logger.after_step(v, &mut self.bytes);
-        self.write_bytes();
+        self.write_bytes(true);
     }
 
-    fn write_bytes(&mut self) {
+    /// The logger's new bytes into every folder; `start`: a folder without an open log starts
+    /// one (else it is left out: its log was closed for a download).
+    fn write_bytes(&mut self, start: bool) {
         if self.bytes.is_empty() {
             return;
         }
         for (folder, failed) in self.folders.iter_mut().zip(self.failed.iter_mut()) {
-            if *failed {
+            if *failed || !(start || folder.is_writing()) {
                 continue;
             }
             let result = if folder.is_writing() {
@@ -138,7 +140,7 @@ impl VehicleLogs {
             self.bytes.clear();
             let _ = logger.finish(&mut self.bytes);
             let discard = v.config().log.discard_unarmed && !logger.logged_armed();
-            self.write_bytes();
+            self.write_bytes(false);
             for folder in &mut self.folders {
                 match folder.writing_number() {
                     Some(number) if discard => folder.discard(number),
