@@ -128,3 +128,76 @@ def test_mavproxy_lists_downloads_and_erases_the_flight_log(sitl_factory, tmp_pa
     finally:
         mp.stop()
         print(f"--- MAVProxy output ---\n{mp.text[-6000:]}")
+
+
+QGC_BIN = 90
+QGC_CHUNK_BINS = 512
+
+
+def _qgc_download(c, log_id: int, size: int) -> bytes:
+    """QGroundControl's LogDownloadController: chunks of 512 × 90 bytes, each asked with
+    LOG_REQUEST_DATA(ofs = chunk start, count = its bins × 90), a gap re-asked after 500 ms."""
+    data = bytearray(size)
+    chunk_len = QGC_CHUNK_BINS * QGC_BIN
+    for start in range(0, size, chunk_len):
+        end = min(start + chunk_len, size)
+        bins = -(-(end - start) // QGC_BIN)
+        got: set[int] = set()
+        asked = 0
+        while len(got) < bins:
+            missing = min(set(range(bins)) - got)
+            c.mav.log_request_data_send(c.ts, c.tc, log_id, start + missing * QGC_BIN,
+                                        (bins - missing) * QGC_BIN)
+            asked += 1
+            assert asked < 20, f"chunk at {start}: {len(got)} of {bins} bins after {asked} requests"
+            while len(got) < bins:
+                m = c.recv("LOG_DATA", 0.5, fail=False)
+                if m is None:
+                    break
+                assert m.id == log_id and m.ofs % QGC_BIN == 0, m
+                if start <= m.ofs < end and m.count:
+                    data[m.ofs:m.ofs + m.count] = bytes(m.data[:m.count])
+                    got.add((m.ofs - start) // QGC_BIN)
+    return bytes(data)
+
+
+def _list(c) -> list:
+    c.mav.log_request_list_send(c.ts, c.tc, 0, 0xFFFF)
+    first = c.recv("LOG_ENTRY", 5, what="LOG_ENTRY")
+    entries = [first]
+    while len(entries) < first.num_logs:
+        entries.append(c.recv("LOG_ENTRY", 2, what=f"LOG_ENTRY {len(entries) + 1}"))
+    return entries
+
+
+def test_qgc_style_download_of_two_logs_then_erase(sitl):
+    logs = sitl.state_dir / "logs"
+    c = sitl.tcp()
+    c.wait_heartbeat(timeout=10)
+    c.recv("GLOBAL_POSITION_INT", 10, what="GLOBAL_POSITION_INT")
+    empty = _list(c)
+    assert [(e.id, e.num_logs, e.last_log_num, e.size) for e in empty] == [(0, 0, 0, 0)]
+    _set_mode(c, 4)
+    # Two boots' worth of logs: arm, wait, disarm, then reboot and again.
+    for _ in range(2):
+        c.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+        assert c.wait_ack(mavlink.MAV_CMD_COMPONENT_ARM_DISARM).result == mavlink.MAV_RESULT_ACCEPTED
+        time.sleep(2)
+        c.command_long(mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0)
+        assert c.wait_ack(mavlink.MAV_CMD_COMPONENT_ARM_DISARM).result == mavlink.MAV_RESULT_ACCEPTED
+        c.command_long(mavlink.MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN, 1)
+        assert c.wait_ack(mavlink.MAV_CMD_PREFLIGHT_REBOOT_SHUTDOWN).result == mavlink.MAV_RESULT_ACCEPTED
+        c.recv("HEARTBEAT", 10, cond=lambda h: h.get_srcComponent() == 1)
+        time.sleep(1)
+        _set_mode(c, 4)
+    entries = _list(c)
+    assert [(e.id, e.num_logs, e.last_log_num) for e in entries] == [(1, 2, 2), (2, 2, 2)]
+    for e in entries:
+        on_disk = (logs / f"{e.id:08d}.BIN").read_bytes()
+        assert e.size == len(on_disk) > 10_000
+        assert e.time_utc > 1_700_000_000
+        assert _qgc_download(c, e.id, e.size) == on_disk
+    # LOG_ERASE is not acknowledged; QGC lists again at once.
+    c.mav.log_erase_send(c.ts, c.tc)
+    assert [(e.id, e.num_logs) for e in _list(c)] == [(0, 0)]
+    assert sorted(p.name for p in logs.iterdir()) == []

@@ -180,9 +180,15 @@ impl LogService {
     }
 
     /// How many ticks passed since the last call (at most `MAX_TICKS_PER_SERVE`); the first
-    /// call starts the clock.
+    /// call, and the first after a reboot, start the clock.
     fn due_ticks(&mut self, now: SimTime) -> u64 {
-        let next = *self.next_tick.get_or_insert(now.after_micros(TICK_US));
+        let restart = now.after_micros(TICK_US);
+        let next = match self.next_tick {
+            Some(next) if next <= restart => next,
+            // The first call, or the vehicle's clock started again (a reboot).
+            _ => restart,
+        };
+        self.next_tick = Some(next);
         if now < next {
             return 0;
         }

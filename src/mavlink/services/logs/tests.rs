@@ -338,3 +338,28 @@ fn a_long_turn_catches_up_a_few_ticks_only() {
     let sent = serve(&mut s, &mut store, false, 1_000_000);
     assert_eq!(sent.len(), DATA_PER_TICK * MAX_TICKS_PER_SERVE as usize);
 }
+
+#[test]
+fn a_listing_goes_on_after_the_vehicle_clock_starts_again() {
+    let mut s = LogService::default();
+    let mut store = store_of(vec![log_of(10), log_of(20)]);
+    s.request_list(GCS, &list(0, 0xFFFF));
+    assert_eq!(
+        entries(&serve(&mut s, &mut store, false, 0)),
+        [(1, 2, 2, 10)]
+    );
+    assert_eq!(
+        entries(&serve(&mut s, &mut store, false, 30_000_000)),
+        [(2, 2, 2, 20)]
+    );
+    // A reboot: simulated time is small again, and the next listing runs at once.
+    s.request_list(GCS, &list(0, 0xFFFF));
+    assert_eq!(
+        entries(&serve(&mut s, &mut store, false, 1_000)),
+        [(1, 2, 2, 10)]
+    );
+    assert_eq!(
+        entries(&serve(&mut s, &mut store, false, 1_000 + TICK_US)),
+        [(2, 2, 2, 20)]
+    );
+}
