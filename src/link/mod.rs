@@ -34,6 +34,7 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::mpsc;
 
+use crate::log_files::{LOGS_DIR, VehicleLogs};
 use crate::mavlink::MavlinkVehicle;
 use crate::mavlink::codec::Frame;
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
@@ -77,6 +78,8 @@ pub struct RunOptions {
     pub accept_unsigned: Vec<Endpoint>,
     /// Where the signing key and timestamp persist (mode 0600).
     pub signing_file: Option<std::path::PathBuf>,
+    /// Where the DataFlash logs go (the state folder's `logs/`).
+    pub logs_dir: Option<std::path::PathBuf>,
     /// Set to end the run cleanly.
     pub stop: Arc<Stop>,
     /// The training session's end ends the run (`--exit-at-end`, for scripts); otherwise the
@@ -119,6 +122,11 @@ pub async fn start(
     let restored = persist::restore(&options, &mut core, &mut vehicle)?;
     let (tx, rx) = mpsc::channel::<Inbound>(CHANNEL);
     let (peers, endpoints) = bind(&options, &mut core, tx).await?;
+    // The state folder's logs, and the session's too.
+    let log_dirs = options.logs_dir.iter().cloned();
+    let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
+    let logs = VehicleLogs::new(log_dirs.collect(), &vehicle);
+    // Every link is up: only now does a recording start (a failed start leaves no folder).
     let recorder = match recording {
         Some(plan) => Some(
             Recorder::create(&plan.dir, plan.task, &mut vehicle, plan.clock)
@@ -132,6 +140,7 @@ pub async fn start(
             vehicle,
             peers,
             recorder,
+            logs,
             failed_saves: FailedSaves::default(),
         },
         rx,
@@ -266,6 +275,7 @@ struct Running {
     peers: Peers,
     recorder: Option<Recorder>,
     failed_saves: FailedSaves,
+    logs: VehicleLogs,
 }
 
 impl Running {
@@ -307,6 +317,7 @@ impl Running {
         let turn = pacer.turn(Instant::now(), self.vehicle.time());
         while self.vehicle.time() < turn.until {
             self.vehicle.step();
+            self.logs.after_step(&self.vehicle);
             if let Some(r) = self.recorder.as_mut() {
                 r.after_step(&mut self.vehicle);
             }
@@ -316,12 +327,17 @@ impl Running {
         }
     }
 
-    /// The core's telemetry for the new time, out; the recorder's files flushed.
+    /// The core's telemetry for the new time and the log protocol's answers, out; the logs
+    /// and the recorder's files flushed.
     fn send_telemetry(&mut self) {
         let unix_us = crate::wall_clock::unix_micros();
         self.core
             .set_wall_clock(unix_us, self.vehicle.autopilot().sysid());
         self.core.poll(&mut self.vehicle);
+        self.core.serve_logs(self.logs.store(), &self.vehicle);
+        let busy = self.core.log_transfer_busy();
+        self.logs
+            .after_turn(&self.vehicle, self.core.mission_items(), busy);
         self.flush();
         if let Some(r) = self.recorder.as_mut() {
             r.flush();
@@ -357,6 +373,7 @@ impl Running {
             }
             match self.vehicle.rebooted() {
                 Ok(v) => {
+                    self.logs.restart(&self.vehicle, &v);
                     self.vehicle = v;
                     self.core.install_mission(&mut self.vehicle);
                     tracing::info!("rebooted");
@@ -424,6 +441,7 @@ impl Running {
     /// A clean end: a recording closed (the operator hears where its debrief is), the last
     /// frames given time to leave.
     async fn finish(mut self, end: EndReason, say: &mut dyn FnMut(&str)) {
+        self.logs.finish(&self.vehicle);
         self.close_recording(end, say);
         // The TCP writers are tasks of this runtime: give them a moment to send the last frames.
         tokio::time::sleep(Duration::from_millis(200)).await;

@@ -175,6 +175,11 @@ impl StateDir {
         self.0.join("signing.toml")
     }
 
+    /// The DataFlash logs, numbered as ArduPilot numbers them (`crate::log_files`).
+    pub fn logs_dir(&self) -> PathBuf {
+        self.0.join(crate::log_files::LOGS_DIR)
+    }
+
     /// `--wipe`: forgets everything saved — the parameters, the mission and the signing key —
     /// as ArduPilot's `-w` wipes its whole storage, where its key lives. Anything else in the
     /// folder (logs) stays.
@@ -423,6 +428,7 @@ pub fn prepare(
         signing_key: plan.signing_key,
         accept_unsigned: plan.accept_unsigned,
         signing_file: Some(plan.state.signing_file()),
+        logs_dir: Some(plan.state.logs_dir()),
         stop: Arc::new(Stop::default()),
         exit_at_end: plan.exit_at_end,
     };
