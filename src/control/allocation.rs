@@ -140,6 +140,10 @@ mod tests {
             motor_time_constant: 0.03,
             drag_coefficient: 0.0,
             motors: Airframe::x_frame_motors(0.35),
+            gear: crate::dynamics::LandingGear {
+                max_descent_speed: 3.0,
+                tip_over_angle: 0.785,
+            },
         }
     }
 

@@ -5,6 +5,8 @@
 
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
+use super::ground::LandingGear;
+
 /// Direction a rotor turns, seen from above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Spin {
@@ -51,6 +53,8 @@ pub struct Airframe {
     pub drag_coefficient: f64,
     /// Paper numbering: 1 front-right, 2 front-left, 3 rear-left, 4 rear-right (model notes).
     pub motors: [Motor; 4],
+    /// What a touchdown may be without wrecking the vehicle.
+    pub gear: LandingGear,
 }
 
 impl Airframe {

@@ -4,6 +4,7 @@
 
 mod airframe;
 mod environment;
+mod ground;
 mod integrator;
 mod launch;
 mod plant;
@@ -15,6 +16,7 @@ mod wind;
 
 pub use airframe::{Airframe, Motor, Spin};
 pub use environment::{Environment, GROUND_DOWN_M};
+pub use ground::{LandingGear, Touchdown, Wreck, WreckCause, tilt_of};
 pub use launch::{LaunchPulse, Rocket, Separation, SeparationError, separate};
 pub use plant::{Accelerations, Plant};
 pub use rigid_body::rotor_wrench;

@@ -3,9 +3,10 @@
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 use super::airframe::Airframe;
-use super::environment::Environment;
+use super::environment::{Environment, GROUND_DOWN_M};
+use super::ground::{TipOver, Touchdown, Wreck, WreckCause, level, touch_down};
 use super::integrator::rk4_step;
-use super::rigid_body::{Inputs, Reciprocals, Stage, derivative, resolve_ground_contact};
+use super::rigid_body::{Inputs, Reciprocals, Stage, derivative};
 use super::state::{BodyState, ExternalWrench};
 
 #[derive(Clone, Debug)]
@@ -16,9 +17,13 @@ pub struct Plant {
     spin_up: Vector4<f64>,
     environment: Environment,
     state: BodyState,
-    last_touchdown_speed: Option<f64>,
-    /// Came down on its side or back: it lies there, rotors turning or not, until reset.
-    crashed: bool,
+    /// Touchdowns since the plant was made or reset, and the latest one.
+    touchdowns: u64,
+    last_touchdown: Option<Touchdown>,
+    /// Wrecked: propellers broken, lying where it fell, until reset.
+    wreck: Option<Wreck>,
+    /// A wreck still falling over onto its side.
+    tipping: Option<TipOver>,
 }
 
 /// Accelerations of the body at one instant, for checks against the paper's equations.
@@ -47,8 +52,10 @@ impl Plant {
             spin_up,
             environment,
             state,
-            last_touchdown_speed: None,
-            crashed: false,
+            touchdowns: 0,
+            last_touchdown: None,
+            wreck: None,
+            tipping: None,
         }
     }
 
@@ -64,42 +71,64 @@ impl Plant {
         &self.environment
     }
 
-    /// Replaces the airframe and environment (a parameter change), keeping the state.
+    /// Replaces the airframe and environment (a parameter change), keeping the state (and a
+    /// wreck: new parameters mend no propeller).
     pub fn set_model(&mut self, airframe: Airframe, environment: Environment) {
-        let state = self.state;
-        let (touchdown, crashed) = (self.last_touchdown_speed, self.crashed);
-        *self = Self::new(airframe, environment, state);
-        self.last_touchdown_speed = touchdown;
-        self.crashed = crashed;
+        let kept = self.clone();
+        *self = Self::new(airframe, environment, kept.state);
+        self.touchdowns = kept.touchdowns;
+        self.last_touchdown = kept.last_touchdown;
+        self.wreck = kept.wreck;
+        self.tipping = kept.tipping;
     }
 
     pub fn set_wind(&mut self, wind_ned: Vector3<f64>) {
         self.environment.wind_ned = wind_ned;
     }
 
-    /// Replaces the state (a reset, or a test's initial condition); a crash is forgotten.
+    /// Replaces the state (a reset, or a test's initial condition); a wreck is forgotten.
     pub fn set_state(&mut self, state: BodyState) {
         self.state = state;
-        self.crashed = false;
+        self.wreck = None;
+        self.tipping = None;
     }
 
-    /// Whether the vehicle crashed (came down tilted beyond 60°) and lies where it fell.
+    /// Whether the vehicle is a wreck (see `wreck`).
     pub fn crashed(&self) -> bool {
-        self.crashed
+        self.wreck.is_some()
+    }
+
+    /// The wreck, if a touchdown wrecked the vehicle (harder than its landing gear takes, or
+    /// tilted past its tip-over angle) or the model diverged: no rotor thrust until reset.
+    pub fn wreck(&self) -> Option<&Wreck> {
+        self.wreck.as_ref()
     }
 
     /// Speed at the most recent touchdown, m/s.
     pub fn last_touchdown_speed(&self) -> Option<f64> {
-        self.last_touchdown_speed
+        self.last_touchdown.map(|t| t.speed)
+    }
+
+    /// The most recent touchdown.
+    pub fn last_touchdown(&self) -> Option<&Touchdown> {
+        self.last_touchdown.as_ref()
+    }
+
+    /// How many touchdowns (arrivals from the air) there have been.
+    pub fn touchdowns(&self) -> u64 {
+        self.touchdowns
     }
 
     /// Advances by `h` seconds with the rotors commanded to `rotor_command` (rad/s).
     pub fn step(&mut self, h: f64, rotor_command: &Vector4<f64>, external: &ExternalWrench) {
-        if self.crashed {
-            // Wrecked on the ground: only the motors still spin up or down.
+        if let Some(tip) = self.tipping.as_mut() {
+            // Falling over: the ground turns the body; the motors spin up or down meanwhile.
             let k = 1.0 - (-h / self.airframe.motor_time_constant.max(1e-6)).exp();
             let w = &mut self.state.rotor_speed;
-            *w += (rotor_command - *w) * k;
+            *w += (rotor_command.map(|c| c.clamp(0.0, self.airframe.omega_max)) - *w) * k;
+            if tip.advance(&mut self.state, h) {
+                self.tipping = None;
+            }
             return;
         }
         let inputs = self.inputs(rotor_command, external);
@@ -107,14 +136,29 @@ impl Plant {
         if !state_is_finite(&next) {
             // Parameters set live can make the model blow up (a vanishing inertia, say): the
             // vehicle is lost, as a wreck, and nothing that is not a number leaves the physics.
-            self.crashed = true;
+            self.wreck.get_or_insert(Wreck {
+                cause: WreckCause::Diverged,
+                touchdown: None,
+            });
             self.state.velocity = Vector3::zeros();
             self.state.rate = Vector3::zeros();
             return;
         }
-        if let Some(touchdown) = resolve_ground_contact(&mut next) {
-            self.last_touchdown_speed = Some(touchdown.speed);
-            self.crashed = touchdown.crashed;
+        // Resting on the ground, every step presses the body into it again: only an arrival
+        // from the air is a touchdown (ArduPilot SITL's "was not on the ground").
+        let arriving = self.state.position.z < GROUND_DOWN_M;
+        if let Some(touchdown) = touch_down(&mut next) {
+            if arriving {
+                self.touchdowns += 1;
+                self.last_touchdown = Some(touchdown);
+                if self.wreck.is_none() {
+                    self.wreck = self.airframe.gear.wreck(&touchdown);
+                    self.tipping = self.wreck.and_then(|_| TipOver::from(&next.attitude));
+                }
+            }
+            if self.wreck.is_none() {
+                level(&mut next);
+            }
         }
         self.state = next;
     }
@@ -149,6 +193,7 @@ impl Plant {
             environment: &self.environment,
             rotor_command,
             external,
+            props_broken: self.wreck.is_some(),
         }
     }
 }

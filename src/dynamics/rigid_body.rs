@@ -99,6 +99,8 @@ pub(crate) struct Inputs<'a> {
     /// Commanded rotor speeds, held over the step (zero-order hold), rad/s.
     pub rotor_command: &'a Vector4<f64>,
     pub external: &'a ExternalWrench,
+    /// A wreck's propellers are broken: the motors still turn but push nothing.
+    pub props_broken: bool,
 }
 
 /// Total force (FRD, N) and torque (FRD, N·m) of the rotors at speeds `omega`, summed rotor by
@@ -124,7 +126,11 @@ pub(crate) fn derivative(y: &Stage, u: &Inputs<'_>) -> Stage {
     let rotor_accel = (u.rotor_command.map(|c| c.clamp(0.0, af.omega_max)) - y.rotor_speed)
         * u.reciprocals.motor_time_constant;
 
-    let wrench = u.effectiveness * y.rotor_speed.component_mul(&y.rotor_speed);
+    let wrench = if u.props_broken {
+        Vector4::zeros()
+    } else {
+        u.effectiveness * y.rotor_speed.component_mul(&y.rotor_speed)
+    };
     let rotor_torque = Vector3::new(wrench[1], wrench[2], wrench[3]);
     let force_frd = Vector3::new(0.0, 0.0, -wrench[0]) + u.external.force_frd;
     let mut force_ned = rotate(&y.attitude, &force_frd);
@@ -171,39 +177,4 @@ fn rotate(q: &Quaternion<f64>, v: &Vector3<f64>) -> Vector3<f64> {
     let u = Vector3::new(q.i, q.j, q.k);
     let t = 2.0 * u.cross(v);
     v + (q.w * t + u.cross(&t)) * (1.0 / q.norm_squared())
-}
-
-/// After a step: a body that went below the ground is put back on it and stopped there
-/// (a touchdown is fully inelastic and the landing gear levels the body, keeping its heading).
-/// Returns the speed at which it hit the ground, if it did.
-/// A touchdown tilted beyond this is a crash, not a landing: the vehicle stays as it lies.
-pub(crate) const CRASH_TILT: f64 = 60.0 * std::f64::consts::PI / 180.0;
-
-/// What a touchdown was.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Touchdown {
-    /// Speed at impact, m/s.
-    pub speed: f64,
-    /// Tilted beyond `CRASH_TILT`: on its side or back.
-    pub crashed: bool,
-}
-
-pub(crate) fn resolve_ground_contact(s: &mut BodyState) -> Option<Touchdown> {
-    if s.position.z < GROUND_DOWN_M {
-        return None;
-    }
-    s.position.z = GROUND_DOWN_M;
-    if s.velocity.z <= 0.0 {
-        return None;
-    }
-    let speed = s.velocity.norm();
-    let tilt = (s.attitude * Vector3::z()).z.clamp(-1.0, 1.0).acos();
-    let crashed = tilt > CRASH_TILT;
-    s.velocity = Vector3::zeros();
-    s.rate = Vector3::zeros();
-    if !crashed {
-        let (_, _, heading) = s.attitude.euler_angles();
-        s.attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, heading);
-    }
-    Some(Touchdown { speed, crashed })
 }

@@ -131,6 +131,8 @@ registry! {
     AIRFRAME_OMEGA_MAX_RADPS,         "airframe.omega_max_radps",         "FD_WMAX",            1.0, "rad/s",       0.0, POSITIVE,   100_000.0, "highest rotor speed";
     AIRFRAME_MOTOR_TIME_CONSTANT_S,   "airframe.motor_time_constant_s",   "FD_MOT_TAU",         1.0, "s",           0.0, POSITIVE,        10.0, "first-order motor lag";
     AIRFRAME_DRAG_COEFFICIENT_NS2PM2, "airframe.drag_coefficient_ns2pm2", "SIM_DRAG",           1.0, "N·s²/m²",     0.0, ZERO_OK,        100.0, "quadratic body drag k in F = −k|v|v (0 = off)";
+    AIRFRAME_GEAR_MAX_DESCENT_MPS,    "airframe.gear_max_descent_mps",    "FD_GEAR_SPD",        1.0, "m/s",         0.0, POSITIVE,       100.0, "fastest vertical touchdown the landing gear survives; a harder one wrecks the vehicle";
+    AIRFRAME_TIP_OVER_DEG,            "airframe.tip_over_deg",            "FD_TIP_ANGLE",       1.0, "deg",         0.0, POSITIVE,       180.0, "tilt at touchdown past which the vehicle tips over and is wrecked";
     ENVIRONMENT_GRAVITY_MPS2,         "environment.gravity_mps2",         "SIM_GRAVITY",        1.0, "m/s²",        0.0, POSITIVE,       100.0, "gravitational acceleration";
     SIM_PHYSICS_RATE_HZ,              "sim.physics_rate_hz",              "SIM_RATE_HZ",        1.0, "Hz",         50.0, ZERO_OK,    100_000.0, "RK4 steps per simulated second; must divide 1 000 000";
     SIM_SPEEDUP,                      "sim.speedup",                      "SIM_SPEEDUP",        1.0, "",            0.0, ZERO_OK,    100_000.0, "simulated seconds per wall second when running the vehicle (0: as fast as possible)";

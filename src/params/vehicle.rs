@@ -7,7 +7,9 @@ use super::error::ParamError;
 use super::registry::Key;
 use super::set::ParamSet;
 use crate::control::{ControllerConfig, Gains, Limits};
-use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket, WindConfig, WindProfile};
+use crate::dynamics::{
+    Airframe, Environment, LandingGear, LaunchPulse, Rocket, WindConfig, WindProfile,
+};
 use crate::estimator::EstimatorConfig;
 use crate::frames::frd_from_paper_body;
 use crate::sensors::{BaroConfig, GpsConfig, ImuConfig, MagConfig, SensorConfig};
@@ -295,6 +297,10 @@ fn airframe(p: &ParamSet) -> Airframe {
         motor_time_constant: p.get(Key::AIRFRAME_MOTOR_TIME_CONSTANT_S),
         drag_coefficient: p.get(Key::AIRFRAME_DRAG_COEFFICIENT_NS2PM2),
         motors: Airframe::x_frame_motors(0.5e-3 * p.get(Key::AIRFRAME_MOTOR_TO_MOTOR_MM)),
+        gear: LandingGear {
+            max_descent_speed: p.get(Key::AIRFRAME_GEAR_MAX_DESCENT_MPS),
+            tip_over_angle: p.get(Key::AIRFRAME_TIP_OVER_DEG).to_radians(),
+        },
     }
 }
 
