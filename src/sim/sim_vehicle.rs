@@ -38,6 +38,8 @@ fn located(mut config: VehicleConfig, origin: GeoPoint) -> VehicleConfig {
 
 /// Fire attempts kept for observers (a flood of refused commands must not grow memory).
 const FIRE_JOURNAL_LEN: usize = 32;
+/// ArduPilot SITL reports a touchdown only this long after the last one it reported, µs.
+const HIT_GROUND_QUIET_US: u64 = 1_000_000;
 
 /// A fire command (MAVLink, mission or servo trigger) and what came of it. The training
 /// recorder reads these; `seq` counts every attempt since the vehicle started.
@@ -101,6 +103,8 @@ pub struct SimVehicle {
     /// Parameters changed other than by a GCS's PARAM_SET, for the MAVLink layer to announce
     /// (as ArduPilot sends PARAM_VALUE on every change). Registry indices, each at most once.
     to_announce: Vec<usize>,
+    /// When "SIM Hit ground" was last said.
+    last_hit_ground: Option<SimTime>,
 }
 
 impl SimVehicle {
@@ -149,6 +153,7 @@ impl SimVehicle {
             fire_attempts: 0,
             transient: Default::default(),
             to_announce: Vec::new(),
+            last_hit_ground: None,
         })
     }
 
@@ -587,7 +592,9 @@ impl SimVehicle {
                 self.autopilot.notify(Severity::Info, "finished motor test");
             }
         }
+        let touchdowns = self.world.plant().touchdowns();
         self.world.step();
+        self.report_touchdown(touchdowns);
         self.drain_battery();
         if let Some(sample) = self.flight_sample() {
             let dt = self.config.sim.step_us as f64 * 1e-6;
@@ -600,6 +607,28 @@ impl SimVehicle {
             let _ = self.set_param(i, 0.0);
             self.announce(i);
         }
+    }
+
+    /// ArduPilot SITL's words for a touchdown after `before` of them: its vertical speed, as
+    /// printf's %f writes it, at most once a second.
+    fn report_touchdown(&mut self, before: u64) {
+        let plant = self.world.plant();
+        let now = self.world.time();
+        let Some(touchdown) = plant
+            .last_touchdown()
+            .filter(|_| plant.touchdowns() > before)
+        else {
+            return;
+        };
+        if self
+            .last_hit_ground
+            .is_some_and(|t| now.micros_since(t) <= HIT_GROUND_QUIET_US)
+        {
+            return;
+        }
+        self.last_hit_ground = Some(now);
+        let text = format!("SIM Hit ground at {:.6} m/s", touchdown.descent_speed);
+        self.autopilot.notify(Severity::Info, text);
     }
 
     fn drain_battery(&mut self) {
