@@ -598,6 +598,43 @@ fn a_stock_do_set_servo_mission_item_fires() {
     assert_eq!(g.vehicle.autopilot().launcher().loaded(), 0);
 }
 
+/// ArduCopter's do-command queue: the DO items after a waypoint start with it, while the
+/// vehicle flies there, not when it arrives.
+#[test]
+fn do_items_after_a_waypoint_run_while_it_flies_there() {
+    let mut g = Gcs::airborne(20.0);
+    use MavCmd::*;
+    let items = vec![
+        home_item(),
+        item(1, MAV_CMD_NAV_WAYPOINT, [0.0; 4], 40.0, 0.0, 20.0),
+        do_item(2, MAV_CMD_DO_CHANGE_SPEED, [1.0, 2.0, -1.0, 0.0]),
+        do_item(3, MAV_CMD_DO_ARM_LAUNCHER, [1.0, 0.0, 0.0, 0.0]),
+        do_item(4, MAV_CMD_DO_SET_SERVO, [9.0, 1900.0, 0.0, 0.0]),
+        item(5, MAV_CMD_NAV_WAYPOINT, [0.0; 4], 0.0, 0.0, 20.0),
+    ];
+    upload_ok(&mut g, &items);
+    assert_eq!(g.set_mode(3), MavResult::MAV_RESULT_ACCEPTED);
+    g.run(0.5);
+    // The servo fired the launcher at the start of the leg, 40 m short of the waypoint.
+    assert_eq!(g.vehicle.autopilot().launcher().fired(), 1);
+    assert_eq!(
+        g.vehicle.autopilot().mission_seq(),
+        1,
+        "still flying to item 1"
+    );
+    assert!(g.position().x < 1.0, "{}", g.position());
+    // And the leg is flown at DO_CHANGE_SPEED's 2 m/s, not WPNAV_SPEED's 5.
+    let mut fastest: f64 = 0.0;
+    let arrived = g.run_until(60.0, |v| {
+        fastest = fastest.max(v.estimate().velocity.xy().norm());
+        v.autopilot().mission_seq() == 5
+    });
+    println!("first leg flown in {arrived:?} s, at most {fastest:.2} m/s");
+    assert!(fastest < 2.3 && fastest > 1.7, "{fastest} m/s");
+    // The DO items were done once, and each reported when passed.
+    assert_eq!(g.vehicle.autopilot().launcher().fired(), 1);
+}
+
 #[test]
 fn the_legacy_float_protocol_uploads_and_downloads_too() {
     let mut g = Gcs::new();

@@ -1,8 +1,10 @@
 //! AUTO: flies the mission's tasks one after another. Navigation tasks (take-off, waypoint,
 //! loiter, land, RTL) hold the mission until done; the others are done on the spot. A condition
-//! (delay, yaw) holds position until it is met. ArduCopter runs DO items alongside the current
-//! navigation item; here they run between navigation items, which is the same for every plan
-//! QGroundControl's Plan view makes.
+//! (delay, yaw) holds position until it is met. As ArduCopter's do-command queue runs them, the
+//! DO items right after a navigation item (DO_SET_SERVO, DO_CHANGE_SPEED, DO_SET_HOME, the
+//! launcher's arming) start as soon as that navigation item starts, not when it ends. A
+//! condition (delay, yaw), a jump or the fire item still waits for the navigation before it:
+//! the fire item holds the vehicle still to settle, which it cannot do on the way.
 
 use nalgebra::Vector3;
 
@@ -76,6 +78,8 @@ pub(super) struct AutoRun {
     paused_at: Option<Option<Vector3<f64>>>,
     /// Sequence numbers reached since the last `take_reached`.
     pub(super) reached: Vec<u16>,
+    /// DO items already run alongside the navigation item before them (sequence numbers).
+    ran_ahead: std::ops::Range<usize>,
 }
 
 impl AutoRun {
@@ -93,6 +97,7 @@ impl AutoRun {
             jumps_left: vec![None; n],
             paused_at: None,
             reached: Vec::new(),
+            ran_ahead: 0..0,
         }
     }
 
@@ -142,6 +147,7 @@ impl Autopilot {
         }
         self.auto.seq = seq;
         self.auto.phase = AutoPhase::Begin;
+        self.auto.ran_ahead = 0..0;
         if self.auto.state == MissionState::Complete {
             self.auto.state = MissionState::NotStarted;
         }
@@ -341,6 +347,63 @@ impl Autopilot {
             self.mission_complete(here);
             return true;
         };
+        if self.auto.ran_ahead.contains(&self.auto.seq) {
+            // Done while the navigation item before it flew: only its report is left.
+            self.next_task();
+            return true;
+        }
+        if self.start_task(task, now, estimate, landed).is_none() {
+            return false;
+        }
+        if task.is_navigation() {
+            self.run_do_items_after(self.auto.seq, here, landed);
+        }
+        true
+    }
+
+    /// The DO items right after the navigation item at `nav`, started with it as ArduCopter's
+    /// do-command queue starts them (up to the next item that is not an immediate DO).
+    fn run_do_items_after(&mut self, nav: usize, here: Vector3<f64>, landed: bool) {
+        let mut end = nav + 1;
+        while let Some(&task) = self.auto.plan.tasks.get(end) {
+            if !self.run_do_item(task, here, landed) {
+                break;
+            }
+            end += 1;
+        }
+        self.auto.ran_ahead = nav + 1..end;
+    }
+
+    /// Runs `task` if it is a DO item done on the spot; false (nothing done) otherwise.
+    fn run_do_item(&mut self, task: Task, here: Vector3<f64>, landed: bool) -> bool {
+        match task {
+            Task::ChangeSpeed { speed } => self.push_action(Action::SetSpeed(speed)),
+            Task::SetHome { at } => {
+                let home = at.unwrap_or_else(|| self.frame.to_geo(&here));
+                if let Err(r) = self.set_home(home) {
+                    self.say(Severity::Warning, r.0);
+                }
+            }
+            Task::ArmLauncher { on } => {
+                if let Err(r) = self.arm_launcher(on, landed) {
+                    self.say(Severity::Warning, r.0);
+                }
+            }
+            Task::SetServo { channel, pwm } => self.push_action(Action::SetServo { channel, pwm }),
+            _ => return false,
+        }
+        true
+    }
+
+    /// Starts `task` (the one at `seq`). None if the vehicle must wait (nothing to fly yet).
+    fn start_task(
+        &mut self,
+        task: Task,
+        now: SimTime,
+        estimate: &Estimate,
+        landed: bool,
+    ) -> Option<()> {
+        let here = estimate.position;
         match task {
             Task::Home => self.next_task(),
             Task::Takeoff { altitude } => {
@@ -364,7 +427,7 @@ impl Autopilot {
                         "Auto: waypoint on the ground, take off first",
                     );
                     self.mission_complete(here);
-                    return false;
+                    return None;
                 }
                 if let Some(h) = heading {
                     self.heading = h;
@@ -433,28 +496,12 @@ impl Autopilot {
                     }
                     // Not reported as reached (ArduPilot consumes a jump silently).
                     self.auto.seq = to as usize;
+                    self.auto.ran_ahead = 0..0;
                     self.auto.phase = AutoPhase::Begin;
                 } else {
                     self.auto.seq += 1;
                     self.auto.phase = AutoPhase::Begin;
                 }
-            }
-            Task::ChangeSpeed { speed } => {
-                self.push_action(Action::SetSpeed(speed));
-                self.next_task();
-            }
-            Task::SetHome { at } => {
-                let home = at.unwrap_or_else(|| self.frame.to_geo(&here));
-                if let Err(r) = self.set_home(home) {
-                    self.say(Severity::Warning, r.0);
-                }
-                self.next_task();
-            }
-            Task::ArmLauncher { on } => {
-                if let Err(r) = self.arm_launcher(on, landed) {
-                    self.say(Severity::Warning, r.0);
-                }
-                self.next_task();
             }
             Task::FireRocket => {
                 self.auto.phase = AutoPhase::Settle {
@@ -463,12 +510,15 @@ impl Autopilot {
                     steady_since: None,
                 };
             }
-            Task::SetServo { channel, pwm } => {
-                self.push_action(Action::SetServo { channel, pwm });
+            Task::ChangeSpeed { .. }
+            | Task::SetHome { .. }
+            | Task::ArmLauncher { .. }
+            | Task::SetServo { .. } => {
+                self.run_do_item(task, here, landed);
                 self.next_task();
             }
         }
-        true
+        Some(())
     }
 
     /// The current task is done: report it and go on to the next.
