@@ -177,6 +177,7 @@ mod tests {
             signing_key: None,
             accept_unsigned: Vec::new(),
             signing_file: Some(blocked.join("signing.toml")),
+            logs_dir: None,
             stop: Default::default(),
             exit_at_end: false,
         };
