@@ -41,20 +41,21 @@ struct RunArgs {
     /// Home: latitude, longitude (degrees), altitude AMSL (m), heading (degrees).
     #[arg(long, default_value = startup::DEFAULT_HOME, allow_hyphen_values = true)]
     home: String,
-    /// Instance number: system id N+1, every default port + 10·N.
-    #[arg(long, default_value_t = 0)]
+    /// Instance number: system id N+1, every default port + 10·N (`-I N`, as sim_vehicle.py).
+    #[arg(short = 'I', long, default_value_t = 0)]
     instance: u16,
     /// Base parameter file (default: the built-in params/firedrone.toml, the vehicle of Table 1).
     #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
     base_params: PathBuf,
-    /// Parameter overlays applied after the base (repeatable).
-    #[arg(long = "params")]
+    /// Parameter overlays applied after the base (repeatable; `--defaults A,B` as ArduPilot's
+    /// SITL takes them): TOML, or ArduPilot `.parm` files (`NAME VALUE`, MAVLink names).
+    #[arg(long = "params", visible_alias = "defaults", value_delimiter = ',')]
     params: Vec<PathBuf>,
     /// Where parameters changed over MAVLink persist. Default: sitl-state/instance-N.
     #[arg(long = "state-dir")]
     state_dir: Option<PathBuf>,
-    /// Forget the persisted parameters and mission before starting.
-    #[arg(long)]
+    /// Forget the persisted parameters and mission before starting (`-w`, as sim_vehicle.py).
+    #[arg(short = 'w', long)]
     wipe: bool,
     /// Score rockets against this scenario's building and window (its target, launch_point and
     /// window; paper frame with its origin at home: x north, y west, z up). A shipped scenario

@@ -552,26 +552,10 @@ const HEADER: &str = "\
 #   arducopter --model JSON:127.0.0.1 --defaults params/ardupilot/firedrone.parm
 ";
 
-/// Reads a .parm as MAVProxy does: `#` lines are comments, `NAME VALUE` (or `NAME,VALUE`) each
-/// line, exactly two words. Errors name the line.
+/// Reads a .parm as MAVProxy does (`crate::params::parm`'s reader): `(NAME, VALUE)` in file
+/// order. Errors name the line.
 pub fn parse(text: &str) -> Result<Vec<(String, f64)>, String> {
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        let words: Vec<&str> = line
-            .split([' ', '\t', ','])
-            .filter(|w| !w.is_empty())
-            .collect();
-        let [name, value] = words[..] else {
-            return Err(format!("line {}: not NAME VALUE: {line}", i + 1));
-        };
-        let value: f64 = value
-            .parse()
-            .map_err(|_| format!("line {}: {name}: value {value} is not a number", i + 1))?;
-        out.push((name.to_string(), value));
-    }
-    Ok(out)
+    crate::params::parm::parse(text)
+        .map(|lines| lines.into_iter().map(|l| (l.name, l.value)).collect())
+        .map_err(|(line, message)| format!("line {line}: {message}"))
 }

@@ -11,11 +11,13 @@ pub enum ParamError {
     },
     #[error("{file}: not valid TOML: {message}")]
     Syntax { file: PathBuf, message: String },
-    #[error("{file}: unknown key `{key}` = {value}")]
+    /// `hint`: "; did you mean …" or the name's other spelling, or empty.
+    #[error("{file}: unknown key `{key}` = {value}{hint}")]
     UnknownKey {
         file: PathBuf,
         key: String,
         value: String,
+        hint: String,
     },
     #[error("{file}: missing key `{key}` (value: none)")]
     MissingKey { file: PathBuf, key: String },
@@ -24,6 +26,14 @@ pub enum ParamError {
         file: PathBuf,
         key: String,
         value: String,
+    },
+    /// A line of an ArduPilot parameter file (`.parm`) that cannot be read or whose value is
+    /// refused: `message` names the parameter and its value.
+    #[error("{file}:{line}: {message}")]
+    ParmLine {
+        file: PathBuf,
+        line: usize,
+        message: String,
     },
     #[error("{file}: key `{key}` = {value}: {reason}")]
     Invalid {

@@ -7,6 +7,9 @@
 //! parameter is adding its line, its value to `params/firedrone.toml` (with its `# assumed:`
 //! reason) and README's table again (`firedrone-sitl params --markdown`).
 
+// COMPASS_DEC's range is ArduPilot's ±3.142 rad, a number of its metadata, not π.
+#![allow(clippy::approx_constant)]
+
 use std::fmt;
 
 /// One parameter's definition.
@@ -24,7 +27,24 @@ pub struct ParamDef {
     pub min_exclusive: bool,
     pub max: f64,
     pub doc: &'static str,
+    /// Whether the simulator gives the value a meaning (see [`Effect`]).
+    pub effect: Effect,
 }
+
+/// What a parameter does in the simulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Effect {
+    /// The simulator reads the value (or, when `min == max`, it states what this vehicle is
+    /// and other values are refused).
+    Acts,
+    /// ArduCopter's parameter, there so that a ground station's pages open (QGroundControl's
+    /// setup pages read it without allowing it to be missing): any value in range is taken,
+    /// kept and reported, and changes nothing in the simulation.
+    NoEffect,
+}
+
+/// The registry's marker for [`Effect::NoEffect`].
+const NO_EFFECT: Effect = Effect::NoEffect;
 
 /// A parameter named in code: one constant per registry line (`Key::AIRFRAME_MASS_KG`), so a
 /// key that does not exist does not compile. Names that come from outside (files, MAVLink,
@@ -79,8 +99,10 @@ const ZERO_OK: bool = false;
 
 /// Defines [`PARAMS`] and a [`Key`] constant per line, from the one table below.
 macro_rules! registry {
+    (@effect) => { Effect::Acts };
+    (@effect $effect:ident) => { $effect };
     ($($name:ident, $key:literal, $mav:literal, $scale:literal, $unit:literal, $min:literal,
-       $kind:ident, $max:literal, $doc:literal;)*) => {
+       $kind:ident, $max:literal, $doc:literal $(, $effect:ident)?;)*) => {
         /// Registry positions: the compiler numbers them and refuses a constant twice.
         #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
         enum Slot { $($name),* }
@@ -103,6 +125,7 @@ macro_rules! registry {
                 min_exclusive: $kind,
                 max: $max,
                 doc: $doc,
+                effect: registry!(@effect $($effect)?),
             },
         )*];
 
@@ -114,7 +137,8 @@ macro_rules! registry {
 
 // One parameter a line: its constant, file key, MAVLink name, MAVLink scale (MAVLink value =
 // file value × scale), unit in the file, minimum, whether the minimum itself is allowed
-// (POSITIVE: no), maximum, meaning.
+// (POSITIVE: no), maximum, meaning; then NO_EFFECT for a parameter the simulation accepts and
+// ignores (see `Effect`). A minimum equal to the maximum states what this vehicle is.
 registry! {
     // constant                       file key                            MAVLink             scale  unit           min  kind              max  meaning
     // Table 1 of the paper.
@@ -125,7 +149,7 @@ registry! {
     AIRFRAME_IZZ_KGM2,                "airframe.izz_kgm2",                "FD_IZZ",             1.0, "kg·m²",       0.0, POSITIVE,      1000.0, "yaw inertia (eq 16)";
     AIRFRAME_KV_RPM_PER_VOLT,         "airframe.kv_rpm_per_volt",         "FD_MOT_KV",          1.0, "rpm/V",       0.0, ZERO_OK,    100_000.0, "motor KV (informational: the model has no battery voltage)";
     AIRFRAME_CT_NS2,                  "airframe.ct_ns2",                  "FD_CT",              1.0, "N·s²",        0.0, POSITIVE,         1.0, "thrust coefficient, F = c_t ω² (eq 2)";
-    AIRFRAME_CQ_NMS2,                 "airframe.cq_nms2",                 "FD_CQ",              1.0, "N·m·s²",      0.0, POSITIVE,         1.0, "rotor reaction torque coefficient, c_q ω² (eq 7)";
+    AIRFRAME_CQ_NMS2,                 "airframe.cq_nms2",                 "FD_CQ",        1000000.0, "N·m·s²",      0.0, POSITIVE,         1.0, "rotor reaction torque coefficient, c_q ω² (eq 7); µN·m·s² on MAVLink, so that MAVProxy's six decimals keep it";
     // Not in the paper.
     AIRFRAME_ROTOR_INERTIA_KGM2,      "airframe.rotor_inertia_kgm2",      "FD_JR",              1.0, "kg·m²",       0.0, ZERO_OK,          1.0, "rotor + bell inertia J_r (erratum 7)";
     AIRFRAME_OMEGA_MAX_RADPS,         "airframe.omega_max_radps",         "FD_WMAX",            1.0, "rad/s",       0.0, POSITIVE,   100_000.0, "highest rotor speed";
@@ -243,7 +267,6 @@ registry! {
     PILOT_YAW_RATE_DPS,               "pilot.yaw_rate_dps",               "PILOT_Y_RATE",       1.0, "deg/s",       0.0, POSITIVE,       360.0, "full-stick yaw rate (PILOT_Y_RATE; the airframe's own limit still applies)";
     PILOT_YAW_EXPO,                   "pilot.yaw_expo",                   "PILOT_Y_EXPO",       1.0, "",           -0.5, ZERO_OK,          1.0, "yaw stick expo (PILOT_Y_EXPO)";
     PILOT_RP_EXPO,                    "pilot.rp_expo",                    "FD_STK_RP_EXPO",     1.0, "",            0.0, ZERO_OK,         0.95, "roll/pitch stick expo (0: linear)";
-    PILOT_DEADZONE,                   "pilot.deadzone",                   "FD_STK_DZ",          1.0, "",            0.0, ZERO_OK,          0.3, "roll/pitch/yaw stick dead band, fraction of full stick";
     PILOT_THROTTLE_DEADZONE,          "pilot.throttle_deadzone",          "THR_DZ",             1.0, "us",          0.0, ZERO_OK,        300.0, "throttle dead band around mid-stick, of the 1000 us range (THR_DZ)";
     PILOT_OVERRIDE_TIMEOUT_S,         "pilot.override_timeout_s",         "RC_OVERRIDE_TIME",   1.0, "s",           0.0, POSITIVE,       120.0, "sticks (MANUAL_CONTROL, RC override) older than this are lost (RC_OVERRIDE_TIME)";
     PILOT_GCS_SYSID,                  "pilot.gcs_sysid",                  "SYSID_MYGCS",        1.0, "",            1.0, ZERO_OK,        255.0, "the GCS whose sticks and heartbeats count (SYSID_MYGCS)";
@@ -268,6 +291,178 @@ registry! {
     FENCE_MARGIN_M,                   "fence.margin_m",                   "FENCE_MARGIN",       1.0, "m",           1.0, ZERO_OK,         10.0, "guided targets must stay this far inside the fence (FENCE_MARGIN)";
     LOG_BITMASK,                      "log.bitmask",                      "LOG_BITMASK",        1.0, "",            0.0, ZERO_OK,    4194303.0, "what the DataFlash log records, ArduCopter's bits: 0 fast attitude (ANG, RATE at 400 Hz), 1 medium attitude (10 Hz), 2 GPS, 4 CTUN, 5 PSC, 6 RCIN, 7 IMU and BARO, 8 CMD, 9 BAT, 10 RCOU, 13 MAG, 18 fast IMU; 3, 11, 12, 15, 17, 19-21 accepted, no effect in simulation (0: no log)";
     LOG_DISARMED,                     "log.disarmed",                     "LOG_DISARMED",       1.0, "",            0.0, ZERO_OK,          3.0, "log while disarmed: 0 no (a log starts at arming), 1 yes, 2 yes (no USB here), 3 yes, and a log of a vehicle that never armed is discarded";
+    // ArduCopter's parameters that QGroundControl's setup pages read (../shared/qgc-notes.md),
+    // with values under which every setup component is complete, as ArduPilot SITL's are.
+    FRAME_CLASS,                      "frame.class",                      "FRAME_CLASS",        1.0, "",              1.0, ZERO_OK,             1.0, "frame class: 1 QUAD, the X-frame quadrotor of the paper (other classes are refused)";
+    FRAME_TYPE,                       "frame.type",                       "FRAME_TYPE",         1.0, "",              1.0, ZERO_OK,             1.0, "frame type: 1 X, the motors on the diagonals of eq 7 (other types are refused)";
+    RC_MAP_ROLL,                      "rc.map_roll",                      "RCMAP_ROLL",         1.0, "",              1.0, ZERO_OK,            16.0, "RC channel of the roll stick (RCMAP_ROLL)";
+    RC_MAP_PITCH,                     "rc.map_pitch",                     "RCMAP_PITCH",        1.0, "",              1.0, ZERO_OK,            16.0, "RC channel of the pitch stick (RCMAP_PITCH)";
+    RC_MAP_THROTTLE,                  "rc.map_throttle",                  "RCMAP_THROTTLE",     1.0, "",              1.0, ZERO_OK,            16.0, "RC channel of the throttle stick (RCMAP_THROTTLE)";
+    RC_MAP_YAW,                       "rc.map_yaw",                       "RCMAP_YAW",          1.0, "",              1.0, ZERO_OK,            16.0, "RC channel of the yaw stick (RCMAP_YAW)";
+    RC_CH1_MIN_US,                    "rc.ch1_min_us",                    "RC1_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 1: PWM at the low end (calibration)";
+    RC_CH1_TRIM_US,                   "rc.ch1_trim_us",                   "RC1_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 1: PWM at the centre (calibration)";
+    RC_CH1_MAX_US,                    "rc.ch1_max_us",                    "RC1_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 1: PWM at the high end (calibration)";
+    RC_CH1_REVERSED,                  "rc.ch1_reversed",                  "RC1_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 1 reversed (1)";
+    RC_CH1_DZ_US,                     "rc.ch1_dz_us",                     "RC1_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 1: dead band around trim (around the low end on the throttle channel)";
+    RC_CH1_OPTION,                    "rc.ch1_option",                    "RC1_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 1: auxiliary switch function (ArduCopter's RC1_OPTION numbers)", NO_EFFECT;
+    RC_CH2_MIN_US,                    "rc.ch2_min_us",                    "RC2_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 2: PWM at the low end (calibration)";
+    RC_CH2_TRIM_US,                   "rc.ch2_trim_us",                   "RC2_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 2: PWM at the centre (calibration)";
+    RC_CH2_MAX_US,                    "rc.ch2_max_us",                    "RC2_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 2: PWM at the high end (calibration)";
+    RC_CH2_REVERSED,                  "rc.ch2_reversed",                  "RC2_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 2 reversed (1)";
+    RC_CH2_DZ_US,                     "rc.ch2_dz_us",                     "RC2_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 2: dead band around trim (around the low end on the throttle channel)";
+    RC_CH2_OPTION,                    "rc.ch2_option",                    "RC2_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 2: auxiliary switch function (ArduCopter's RC2_OPTION numbers)", NO_EFFECT;
+    RC_CH3_MIN_US,                    "rc.ch3_min_us",                    "RC3_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 3: PWM at the low end (calibration)";
+    RC_CH3_TRIM_US,                   "rc.ch3_trim_us",                   "RC3_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 3: PWM at the centre (calibration)";
+    RC_CH3_MAX_US,                    "rc.ch3_max_us",                    "RC3_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 3: PWM at the high end (calibration)";
+    RC_CH3_REVERSED,                  "rc.ch3_reversed",                  "RC3_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 3 reversed (1)";
+    RC_CH3_DZ_US,                     "rc.ch3_dz_us",                     "RC3_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 3: dead band around trim (around the low end on the throttle channel)";
+    RC_CH3_OPTION,                    "rc.ch3_option",                    "RC3_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 3: auxiliary switch function (ArduCopter's RC3_OPTION numbers)", NO_EFFECT;
+    RC_CH4_MIN_US,                    "rc.ch4_min_us",                    "RC4_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 4: PWM at the low end (calibration)";
+    RC_CH4_TRIM_US,                   "rc.ch4_trim_us",                   "RC4_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 4: PWM at the centre (calibration)";
+    RC_CH4_MAX_US,                    "rc.ch4_max_us",                    "RC4_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 4: PWM at the high end (calibration)";
+    RC_CH4_REVERSED,                  "rc.ch4_reversed",                  "RC4_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 4 reversed (1)";
+    RC_CH4_DZ_US,                     "rc.ch4_dz_us",                     "RC4_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 4: dead band around trim (around the low end on the throttle channel)";
+    RC_CH4_OPTION,                    "rc.ch4_option",                    "RC4_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 4: auxiliary switch function (ArduCopter's RC4_OPTION numbers)", NO_EFFECT;
+    RC_CH5_MIN_US,                    "rc.ch5_min_us",                    "RC5_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 5: PWM at the low end (calibration)";
+    RC_CH5_TRIM_US,                   "rc.ch5_trim_us",                   "RC5_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 5: PWM at the centre (calibration)";
+    RC_CH5_MAX_US,                    "rc.ch5_max_us",                    "RC5_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 5: PWM at the high end (calibration)";
+    RC_CH5_REVERSED,                  "rc.ch5_reversed",                  "RC5_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 5 reversed (1)";
+    RC_CH5_DZ_US,                     "rc.ch5_dz_us",                     "RC5_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 5: dead band around trim (around the low end on the throttle channel)";
+    RC_CH5_OPTION,                    "rc.ch5_option",                    "RC5_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 5: auxiliary switch function (ArduCopter's RC5_OPTION numbers)", NO_EFFECT;
+    RC_CH6_MIN_US,                    "rc.ch6_min_us",                    "RC6_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 6: PWM at the low end (calibration)";
+    RC_CH6_TRIM_US,                   "rc.ch6_trim_us",                   "RC6_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 6: PWM at the centre (calibration)";
+    RC_CH6_MAX_US,                    "rc.ch6_max_us",                    "RC6_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 6: PWM at the high end (calibration)";
+    RC_CH6_REVERSED,                  "rc.ch6_reversed",                  "RC6_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 6 reversed (1)";
+    RC_CH6_DZ_US,                     "rc.ch6_dz_us",                     "RC6_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 6: dead band around trim (around the low end on the throttle channel)";
+    RC_CH6_OPTION,                    "rc.ch6_option",                    "RC6_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 6: auxiliary switch function (ArduCopter's RC6_OPTION numbers)", NO_EFFECT;
+    RC_CH7_MIN_US,                    "rc.ch7_min_us",                    "RC7_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 7: PWM at the low end (calibration)";
+    RC_CH7_TRIM_US,                   "rc.ch7_trim_us",                   "RC7_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 7: PWM at the centre (calibration)";
+    RC_CH7_MAX_US,                    "rc.ch7_max_us",                    "RC7_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 7: PWM at the high end (calibration)";
+    RC_CH7_REVERSED,                  "rc.ch7_reversed",                  "RC7_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 7 reversed (1)";
+    RC_CH7_DZ_US,                     "rc.ch7_dz_us",                     "RC7_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 7: dead band around trim (around the low end on the throttle channel)";
+    RC_CH7_OPTION,                    "rc.ch7_option",                    "RC7_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 7: auxiliary switch function (ArduCopter's RC7_OPTION numbers)", NO_EFFECT;
+    RC_CH8_MIN_US,                    "rc.ch8_min_us",                    "RC8_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 8: PWM at the low end (calibration)";
+    RC_CH8_TRIM_US,                   "rc.ch8_trim_us",                   "RC8_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 8: PWM at the centre (calibration)";
+    RC_CH8_MAX_US,                    "rc.ch8_max_us",                    "RC8_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 8: PWM at the high end (calibration)";
+    RC_CH8_REVERSED,                  "rc.ch8_reversed",                  "RC8_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 8 reversed (1)";
+    RC_CH8_DZ_US,                     "rc.ch8_dz_us",                     "RC8_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 8: dead band around trim (around the low end on the throttle channel)";
+    RC_CH8_OPTION,                    "rc.ch8_option",                    "RC8_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 8: auxiliary switch function (ArduCopter's RC8_OPTION numbers)", NO_EFFECT;
+    RC_CH9_MIN_US,                    "rc.ch9_min_us",                    "RC9_MIN",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 9: PWM at the low end (calibration)";
+    RC_CH9_TRIM_US,                   "rc.ch9_trim_us",                   "RC9_TRIM",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 9: PWM at the centre (calibration)";
+    RC_CH9_MAX_US,                    "rc.ch9_max_us",                    "RC9_MAX",            1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 9: PWM at the high end (calibration)";
+    RC_CH9_REVERSED,                  "rc.ch9_reversed",                  "RC9_REVERSED",       1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 9 reversed (1)";
+    RC_CH9_DZ_US,                     "rc.ch9_dz_us",                     "RC9_DZ",             1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 9: dead band around trim (around the low end on the throttle channel)";
+    RC_CH9_OPTION,                    "rc.ch9_option",                    "RC9_OPTION",         1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 9: auxiliary switch function (ArduCopter's RC9_OPTION numbers)", NO_EFFECT;
+    RC_CH10_MIN_US,                   "rc.ch10_min_us",                   "RC10_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 10: PWM at the low end (calibration)";
+    RC_CH10_TRIM_US,                  "rc.ch10_trim_us",                  "RC10_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 10: PWM at the centre (calibration)";
+    RC_CH10_MAX_US,                   "rc.ch10_max_us",                   "RC10_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 10: PWM at the high end (calibration)";
+    RC_CH10_REVERSED,                 "rc.ch10_reversed",                 "RC10_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 10 reversed (1)";
+    RC_CH10_DZ_US,                    "rc.ch10_dz_us",                    "RC10_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 10: dead band around trim (around the low end on the throttle channel)";
+    RC_CH10_OPTION,                   "rc.ch10_option",                   "RC10_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 10: auxiliary switch function (ArduCopter's RC10_OPTION numbers)", NO_EFFECT;
+    RC_CH11_MIN_US,                   "rc.ch11_min_us",                   "RC11_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 11: PWM at the low end (calibration)";
+    RC_CH11_TRIM_US,                  "rc.ch11_trim_us",                  "RC11_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 11: PWM at the centre (calibration)";
+    RC_CH11_MAX_US,                   "rc.ch11_max_us",                   "RC11_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 11: PWM at the high end (calibration)";
+    RC_CH11_REVERSED,                 "rc.ch11_reversed",                 "RC11_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 11 reversed (1)";
+    RC_CH11_DZ_US,                    "rc.ch11_dz_us",                    "RC11_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 11: dead band around trim (around the low end on the throttle channel)";
+    RC_CH11_OPTION,                   "rc.ch11_option",                   "RC11_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 11: auxiliary switch function (ArduCopter's RC11_OPTION numbers)", NO_EFFECT;
+    RC_CH12_MIN_US,                   "rc.ch12_min_us",                   "RC12_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 12: PWM at the low end (calibration)";
+    RC_CH12_TRIM_US,                  "rc.ch12_trim_us",                  "RC12_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 12: PWM at the centre (calibration)";
+    RC_CH12_MAX_US,                   "rc.ch12_max_us",                   "RC12_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 12: PWM at the high end (calibration)";
+    RC_CH12_REVERSED,                 "rc.ch12_reversed",                 "RC12_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 12 reversed (1)";
+    RC_CH12_DZ_US,                    "rc.ch12_dz_us",                    "RC12_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 12: dead band around trim (around the low end on the throttle channel)";
+    RC_CH12_OPTION,                   "rc.ch12_option",                   "RC12_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 12: auxiliary switch function (ArduCopter's RC12_OPTION numbers)", NO_EFFECT;
+    RC_CH13_MIN_US,                   "rc.ch13_min_us",                   "RC13_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 13: PWM at the low end (calibration)";
+    RC_CH13_TRIM_US,                  "rc.ch13_trim_us",                  "RC13_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 13: PWM at the centre (calibration)";
+    RC_CH13_MAX_US,                   "rc.ch13_max_us",                   "RC13_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 13: PWM at the high end (calibration)";
+    RC_CH13_REVERSED,                 "rc.ch13_reversed",                 "RC13_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 13 reversed (1)";
+    RC_CH13_DZ_US,                    "rc.ch13_dz_us",                    "RC13_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 13: dead band around trim (around the low end on the throttle channel)";
+    RC_CH13_OPTION,                   "rc.ch13_option",                   "RC13_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 13: auxiliary switch function (ArduCopter's RC13_OPTION numbers)", NO_EFFECT;
+    RC_CH14_MIN_US,                   "rc.ch14_min_us",                   "RC14_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 14: PWM at the low end (calibration)";
+    RC_CH14_TRIM_US,                  "rc.ch14_trim_us",                  "RC14_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 14: PWM at the centre (calibration)";
+    RC_CH14_MAX_US,                   "rc.ch14_max_us",                   "RC14_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 14: PWM at the high end (calibration)";
+    RC_CH14_REVERSED,                 "rc.ch14_reversed",                 "RC14_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 14 reversed (1)";
+    RC_CH14_DZ_US,                    "rc.ch14_dz_us",                    "RC14_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 14: dead band around trim (around the low end on the throttle channel)";
+    RC_CH14_OPTION,                   "rc.ch14_option",                   "RC14_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 14: auxiliary switch function (ArduCopter's RC14_OPTION numbers)", NO_EFFECT;
+    RC_CH15_MIN_US,                   "rc.ch15_min_us",                   "RC15_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 15: PWM at the low end (calibration)";
+    RC_CH15_TRIM_US,                  "rc.ch15_trim_us",                  "RC15_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 15: PWM at the centre (calibration)";
+    RC_CH15_MAX_US,                   "rc.ch15_max_us",                   "RC15_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 15: PWM at the high end (calibration)";
+    RC_CH15_REVERSED,                 "rc.ch15_reversed",                 "RC15_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 15 reversed (1)";
+    RC_CH15_DZ_US,                    "rc.ch15_dz_us",                    "RC15_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 15: dead band around trim (around the low end on the throttle channel)";
+    RC_CH15_OPTION,                   "rc.ch15_option",                   "RC15_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 15: auxiliary switch function (ArduCopter's RC15_OPTION numbers)", NO_EFFECT;
+    RC_CH16_MIN_US,                   "rc.ch16_min_us",                   "RC16_MIN",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 16: PWM at the low end (calibration)";
+    RC_CH16_TRIM_US,                  "rc.ch16_trim_us",                  "RC16_TRIM",          1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 16: PWM at the centre (calibration)";
+    RC_CH16_MAX_US,                   "rc.ch16_max_us",                   "RC16_MAX",           1.0, "us",          800.0, ZERO_OK,          2200.0, "RC channel 16: PWM at the high end (calibration)";
+    RC_CH16_REVERSED,                 "rc.ch16_reversed",                 "RC16_REVERSED",      1.0, "",              0.0, ZERO_OK,             1.0, "RC channel 16 reversed (1)";
+    RC_CH16_DZ_US,                    "rc.ch16_dz_us",                    "RC16_DZ",            1.0, "us",            0.0, ZERO_OK,           200.0, "RC channel 16: dead band around trim (around the low end on the throttle channel)";
+    RC_CH16_OPTION,                   "rc.ch16_option",                   "RC16_OPTION",        1.0, "",              0.0, ZERO_OK,           307.0, "RC channel 16: auxiliary switch function (ArduCopter's RC16_OPTION numbers)", NO_EFFECT;
+    FLIGHT_MODES_CHANNEL,             "flight_modes.channel",             "FLTMODE_CH",         1.0, "",              0.0, ZERO_OK,            16.0, "RC channel of the flight-mode switch (0: none); a position held 200 ms selects FLTMODE1-6";
+    FLIGHT_MODES_MODE1,               "flight_modes.mode1",               "FLTMODE1",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1230 or below";
+    FLIGHT_MODES_MODE2,               "flight_modes.mode2",               "FLTMODE2",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1231-1360";
+    FLIGHT_MODES_MODE3,               "flight_modes.mode3",               "FLTMODE3",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1361-1490";
+    FLIGHT_MODES_MODE4,               "flight_modes.mode4",               "FLTMODE4",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1491-1620";
+    FLIGHT_MODES_MODE5,               "flight_modes.mode5",               "FLTMODE5",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1621-1749";
+    FLIGHT_MODES_MODE6,               "flight_modes.mode6",               "FLTMODE6",           1.0, "",              0.0, ZERO_OK,            29.0, "flight mode (ArduCopter's number) with the switch at PWM 1750 or above";
+    SERVO_OUT1_FUNCTION,              "servo.out1_function",              "SERVO1_FUNCTION",    1.0, "",             33.0, ZERO_OK,            33.0, "output 1: motor 1, front right (QUAD/X; the motors are wired to outputs 1-4, other functions are refused)";
+    SERVO_OUT2_FUNCTION,              "servo.out2_function",              "SERVO2_FUNCTION",    1.0, "",             34.0, ZERO_OK,            34.0, "output 2: motor 2, rear left (QUAD/X; the motors are wired to outputs 1-4, other functions are refused)";
+    SERVO_OUT3_FUNCTION,              "servo.out3_function",              "SERVO3_FUNCTION",    1.0, "",             35.0, ZERO_OK,            35.0, "output 3: motor 3, front left (QUAD/X; the motors are wired to outputs 1-4, other functions are refused)";
+    SERVO_OUT4_FUNCTION,              "servo.out4_function",              "SERVO4_FUNCTION",    1.0, "",             36.0, ZERO_OK,            36.0, "output 4: motor 4, rear right (QUAD/X; the motors are wired to outputs 1-4, other functions are refused)";
+    SERVO_OUT5_FUNCTION,              "servo.out5_function",              "SERVO5_FUNCTION",    1.0, "",             -1.0, ZERO_OK,           188.0, "output 5's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT6_FUNCTION,              "servo.out6_function",              "SERVO6_FUNCTION",    1.0, "",             -1.0, ZERO_OK,           188.0, "output 6's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT7_FUNCTION,              "servo.out7_function",              "SERVO7_FUNCTION",    1.0, "",             -1.0, ZERO_OK,           188.0, "output 7's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT8_FUNCTION,              "servo.out8_function",              "SERVO8_FUNCTION",    1.0, "",             -1.0, ZERO_OK,           188.0, "output 8's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT9_FUNCTION,              "servo.out9_function",              "SERVO9_FUNCTION",    1.0, "",             -1.0, ZERO_OK,           188.0, "output 9's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT10_FUNCTION,             "servo.out10_function",             "SERVO10_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 10's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT11_FUNCTION,             "servo.out11_function",             "SERVO11_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 11's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT12_FUNCTION,             "servo.out12_function",             "SERVO12_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 12's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT13_FUNCTION,             "servo.out13_function",             "SERVO13_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 13's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT14_FUNCTION,             "servo.out14_function",             "SERVO14_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 14's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT15_FUNCTION,             "servo.out15_function",             "SERVO15_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 15's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    SERVO_OUT16_FUNCTION,             "servo.out16_function",             "SERVO16_FUNCTION",   1.0, "",             -1.0, ZERO_OK,           188.0, "output 16's function: 0 none, 1 and 51-66 RC passthrough (DO_SET_SERVO drives these; the launcher's trigger is LNCH_SERVO_CH), any other refuses DO_SET_SERVO as in use";
+    COMPASS_DEV_ID,                   "compass.dev_id",                   "COMPASS_DEV_ID",     1.0, "",           97539.0, ZERO_OK,         97539.0, "device id of compass 1, the simulated compass (read-only)";
+    COMPASS_DEV_ID2,                  "compass.dev_id2",                  "COMPASS_DEV_ID2",    1.0, "",              0.0, ZERO_OK,             0.0, "device id of compass 2: none is simulated (read-only)";
+    COMPASS_DEV_ID3,                  "compass.dev_id3",                  "COMPASS_DEV_ID3",    1.0, "",              0.0, ZERO_OK,             0.0, "device id of compass 3: none is simulated (read-only)";
+    COMPASS_USE,                      "compass.use",                      "COMPASS_USE",        1.0, "",              0.0, ZERO_OK,             1.0, "use compass 1 for heading (the estimator uses the simulated compass)", NO_EFFECT;
+    COMPASS_USE2,                     "compass.use2",                     "COMPASS_USE2",       1.0, "",              0.0, ZERO_OK,             1.0, "use compass 2 for heading (the estimator uses the simulated compass)", NO_EFFECT;
+    COMPASS_USE3,                     "compass.use3",                     "COMPASS_USE3",       1.0, "",              0.0, ZERO_OK,             1.0, "use compass 3 for heading (the estimator uses the simulated compass)", NO_EFFECT;
+    COMPASS_OFS_X_MGAUSS,             "compass.ofs_x_mgauss",             "COMPASS_OFS_X",      1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 1 offset, x (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS_Y_MGAUSS,             "compass.ofs_y_mgauss",             "COMPASS_OFS_Y",      1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 1 offset, y (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS_Z_MGAUSS,             "compass.ofs_z_mgauss",             "COMPASS_OFS_Z",      1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 1 offset, z (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS2_X_MGAUSS,            "compass.ofs2_x_mgauss",            "COMPASS_OFS2_X",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 2 offset, x (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS2_Y_MGAUSS,            "compass.ofs2_y_mgauss",            "COMPASS_OFS2_Y",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 2 offset, y (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS2_Z_MGAUSS,            "compass.ofs2_z_mgauss",            "COMPASS_OFS2_Z",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 2 offset, z (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS3_X_MGAUSS,            "compass.ofs3_x_mgauss",            "COMPASS_OFS3_X",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 3 offset, x (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS3_Y_MGAUSS,            "compass.ofs3_y_mgauss",            "COMPASS_OFS3_Y",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 3 offset, y (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_OFS3_Z_MGAUSS,            "compass.ofs3_z_mgauss",            "COMPASS_OFS3_Z",     1.0, "mGauss",     -400.0, ZERO_OK,           400.0, "compass 3 offset, z (its calibration; the simulated compass has no offset to correct)", NO_EFFECT;
+    COMPASS_DEC_RAD,                  "compass.dec_rad",                  "COMPASS_DEC",        1.0, "rad",        -3.142, ZERO_OK,           3.142, "magnetic declination (the simulated field has none)", NO_EFFECT;
+    COMPASS_AUTODEC,                  "compass.autodec",                  "COMPASS_AUTODEC",    1.0, "",              0.0, ZERO_OK,             1.0, "declination from the position (1)", NO_EFFECT;
+    COMPASS_CAL_FIT,                  "compass.cal_fit",                  "COMPASS_CAL_FIT",    1.0, "",              4.0, ZERO_OK,           100.0, "onboard calibration fitness (4-32; QGroundControl sets 100 while it calibrates)", NO_EFFECT;
+    INS_ACCOFFS_X_MPS2,               "ins.accoffs_x_mps2",               "INS_ACCOFFS_X",      1.0, "m/s²",         -3.5, ZERO_OK,             3.5, "accelerometer 1 offset, x (its calibration; SIM_ACC1_BIAS is the simulated error)", NO_EFFECT;
+    INS_ACCOFFS_Y_MPS2,               "ins.accoffs_y_mps2",               "INS_ACCOFFS_Y",      1.0, "m/s²",         -3.5, ZERO_OK,             3.5, "accelerometer 1 offset, y (its calibration; SIM_ACC1_BIAS is the simulated error)", NO_EFFECT;
+    INS_ACCOFFS_Z_MPS2,               "ins.accoffs_z_mps2",               "INS_ACCOFFS_Z",      1.0, "m/s²",         -3.5, ZERO_OK,             3.5, "accelerometer 1 offset, z (its calibration; SIM_ACC1_BIAS is the simulated error)", NO_EFFECT;
+    INS_AHRS_ORIENTATION,             "ins.ahrs_orientation",             "AHRS_ORIENTATION",   1.0, "",              0.0, ZERO_OK,             0.0, "board orientation: 0 none (the simulated board is mounted level and forward; other rotations are refused)";
+    BATTERY_MONITOR,                  "battery.monitor",                  "BATT_MONITOR",       1.0, "",              0.0, ZERO_OK,             4.0, "battery monitor: 0 none (SYS_STATUS without battery, no BATTERY_STATUS, no battery failsafe), 4 analog voltage and current (others are refused)";
+    FAILSAFE_THR_ENABLE,              "failsafe.thr_enable",              "FS_THR_ENABLE",      1.0, "",              0.0, ZERO_OK,             7.0, "radio (throttle) failsafe action (here sticks lost for RC_OVERRIDE_TIME hold position in LOITER)", NO_EFFECT;
+    FAILSAFE_THR_VALUE_US,            "failsafe.thr_value_us",            "FS_THR_VALUE",       1.0, "us",          910.0, ZERO_OK,          1100.0, "throttle PWM below which the radio counts as lost", NO_EFFECT;
+    VEHICLE_RTL_LOITER_TIME_MS,       "vehicle.rtl_loiter_time_ms",       "RTL_LOIT_TIME",      1.0, "ms",            0.0, ZERO_OK,         60000.0, "time RTL hovers over home before descending (this vehicle's RTL descends on arrival)", NO_EFFECT;
+    VEHICLE_RTL_ALT_FINAL_M,          "vehicle.rtl_alt_final_m",          "RTL_ALT_FINAL",    100.0, "m",             0.0, ZERO_OK,            10.0, "height RTL ends at (0: it lands, as this vehicle's RTL always does)", NO_EFFECT;
+    TUNING_RATE_ROLL_P,               "tuning.rate_roll_p",               "ATC_RAT_RLL_P",      1.0, "",             0.01, ZERO_OK,             0.5, "ArduCopter's roll rate P (this vehicle's controller uses FD_RATE_RP_P)", NO_EFFECT;
+    TUNING_RATE_ROLL_I,               "tuning.rate_roll_i",               "ATC_RAT_RLL_I",      1.0, "",             0.01, ZERO_OK,             2.0, "ArduCopter's roll rate I (this vehicle's controller uses FD_RATE_RP_I)", NO_EFFECT;
+    TUNING_RATE_ROLL_D,               "tuning.rate_roll_d",               "ATC_RAT_RLL_D",      1.0, "",              0.0, ZERO_OK,            0.05, "ArduCopter's roll rate D (this vehicle's controller has no such term)", NO_EFFECT;
+    TUNING_RATE_PITCH_P,              "tuning.rate_pitch_p",              "ATC_RAT_PIT_P",      1.0, "",             0.01, ZERO_OK,             0.5, "ArduCopter's pitch rate P (this vehicle's controller uses FD_RATE_RP_P)", NO_EFFECT;
+    TUNING_RATE_PITCH_I,              "tuning.rate_pitch_i",              "ATC_RAT_PIT_I",      1.0, "",             0.01, ZERO_OK,             2.0, "ArduCopter's pitch rate I (this vehicle's controller uses FD_RATE_RP_I)", NO_EFFECT;
+    TUNING_RATE_PITCH_D,              "tuning.rate_pitch_d",              "ATC_RAT_PIT_D",      1.0, "",              0.0, ZERO_OK,            0.05, "ArduCopter's pitch rate D (this vehicle's controller has no such term)", NO_EFFECT;
+    TUNING_RATE_YAW_P,                "tuning.rate_yaw_p",                "ATC_RAT_YAW_P",      1.0, "",              0.1, ZERO_OK,             2.5, "ArduCopter's yaw rate P (this vehicle's controller uses FD_RATE_Y_P)", NO_EFFECT;
+    TUNING_RATE_YAW_I,                "tuning.rate_yaw_i",                "ATC_RAT_YAW_I",      1.0, "",             0.01, ZERO_OK,             1.0, "ArduCopter's yaw rate I (this vehicle's controller uses FD_RATE_Y_I)", NO_EFFECT;
+    TUNING_ANGLE_ROLL_P,              "tuning.angle_roll_p",              "ATC_ANG_RLL_P",      1.0, "",              3.0, ZERO_OK,            12.0, "ArduCopter's roll angle P (this vehicle's controller uses FD_ATT_RP_P)", NO_EFFECT;
+    TUNING_ANGLE_PITCH_P,             "tuning.angle_pitch_p",             "ATC_ANG_PIT_P",      1.0, "",              3.0, ZERO_OK,            12.0, "ArduCopter's pitch angle P (this vehicle's controller uses FD_ATT_RP_P)", NO_EFFECT;
+    TUNING_ACCEL_Z_P,                 "tuning.accel_z_p",                 "PSC_ACCZ_P",         1.0, "",              0.2, ZERO_OK,             1.5, "ArduCopter's vertical acceleration P (this vehicle's controller has no such term)", NO_EFFECT;
+    TUNING_ACCEL_Z_I,                 "tuning.accel_z_i",                 "PSC_ACCZ_I",         1.0, "",              0.0, ZERO_OK,             3.0, "ArduCopter's vertical acceleration I (this vehicle's controller has no such term)", NO_EFFECT;
+    TUNING_SPIN_ARM,                  "tuning.spin_arm",                  "MOT_SPIN_ARM",       1.0, "",              0.0, ZERO_OK,             0.2, "ArduCopter's throttle armed on the ground (this vehicle's controller uses FD_WSPIN)", NO_EFFECT;
+    TUNING_SPIN_MIN,                  "tuning.spin_min",                  "MOT_SPIN_MIN",       1.0, "",              0.0, ZERO_OK,             0.3, "ArduCopter's lowest throttle in flight (this vehicle's controller uses FD_WMIN)", NO_EFFECT;
+    TUNING_AUTOTUNE_AXES,             "tuning.autotune_axes",             "AUTOTUNE_AXES",      1.0, "",              0.0, ZERO_OK,            15.0, "ArduCopter's axes AUTOTUNE tunes (bits: roll, pitch, yaw, yaw D)", NO_EFFECT;
+    TUNING_TUNE,                      "tuning.tune",                      "TUNE",               1.0, "",              0.0, ZERO_OK,           100.0, "ArduCopter's what the tuning knob (channel 6) tunes (0: nothing)", NO_EFFECT;
+    TUNING_TUNE_MIN,                  "tuning.tune_min",                  "TUNE_MIN",           1.0, "",              0.0, ZERO_OK,         32767.0, "ArduCopter's the tuning knob's lowest value", NO_EFFECT;
+    TUNING_TUNE_MAX,                  "tuning.tune_max",                  "TUNE_MAX",           1.0, "",              0.0, ZERO_OK,         32767.0, "ArduCopter's the tuning knob's highest value", NO_EFFECT;
 }
 
 /// Index of the parameter named `name` on MAVLink.
@@ -350,7 +545,20 @@ impl ParamDef {
         } else {
             format!(" {}", self.unit)
         };
+        if self.min == self.max {
+            // A value that states what this vehicle is: the reason is what it is.
+            return Err(format!("must be {}{unit} ({})", self.min, self.doc));
+        }
         Err(format!("must be in {}{unit} ({})", self.range(), self.doc))
+    }
+
+    /// The meaning as `params` lists it: the doc, and for a parameter that is there only so
+    /// that a ground station's pages open, that it changes nothing.
+    pub fn meaning(&self) -> String {
+        match self.effect {
+            Effect::Acts => self.doc.to_string(),
+            Effect::NoEffect => format!("{}; accepted, no effect in simulation", self.doc),
+        }
     }
 
     /// The valid range as an interval, in file units: `(0, 1000]`, `[0, 1]`.

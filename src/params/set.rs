@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::error::ParamError;
+use super::names::file_key_hint;
 use super::registry::{Key, LINKED, PARAMS, ParamDef, index_of, linked};
 
 /// One value per registry entry, with the file it came from.
@@ -11,22 +12,37 @@ pub struct ParamSet {
     values: Vec<f64>,
     origin: Vec<usize>,
     files: Vec<PathBuf>,
+    /// What reading the files skipped, one sentence per file (names an ArduPilot parameter
+    /// file had that this vehicle does not).
+    warnings: Vec<String>,
 }
 
 impl ParamSet {
     /// Reads `files` in order: the first must set every parameter; each later one (an overlay)
-    /// may set any of them. Unknown keys, non-numbers and out-of-range values are refused.
+    /// may set any of them. A file is TOML (file keys, file units) or an ArduPilot parameter
+    /// file (`.parm`: MAVLink names and units; see [`super::parm`]). Unknown TOML keys,
+    /// non-numbers and out-of-range values are refused; unknown `.parm` names are skipped and
+    /// listed in [`ParamSet::warnings`].
     pub fn load<P: AsRef<Path>>(files: &[P]) -> Result<Self, ParamError> {
         let mut values: Vec<Option<(f64, usize)>> = vec![None; PARAMS.len()];
         let mut paths = Vec::new();
+        let mut warnings = Vec::new();
         for (n, file) in files.iter().enumerate() {
             let path = file.as_ref().to_path_buf();
             let text = crate::builtin::read(&path).map_err(|source| ParamError::Io {
                 file: path.clone(),
                 source,
             })?;
-            for (key, value) in parse_flat(&path, &text)? {
-                values_set(&mut values, &path, n, &key, &value)?;
+            if super::parm::is_parm(&path, &text) {
+                let (known, warning) = super::parm::resolve(&path, &text)?;
+                for (i, value) in known {
+                    values[i] = Some((value, n));
+                }
+                warnings.extend(warning);
+            } else {
+                for (key, value) in parse_flat(&path, &text)? {
+                    values_set(&mut values, &path, n, &key, &value)?;
+                }
             }
             paths.push(path);
         }
@@ -35,6 +51,7 @@ impl ParamSet {
             values: Vec::new(),
             origin: Vec::new(),
             files: paths,
+            warnings,
         };
         // A renamed parameter's two names agree: the later file wins; one file may not set
         // them to different values.
@@ -73,6 +90,11 @@ impl ParamSet {
             out.origin.push(origin);
         }
         Ok(out)
+    }
+
+    /// What reading the files skipped (one sentence per file; empty when nothing was).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// The value of `key`.
@@ -172,6 +194,7 @@ fn values_set(
             file: path.to_path_buf(),
             key: key.to_string(),
             value: value.to_string(),
+            hint: file_key_hint(key),
         });
     };
     let number = match value {
@@ -236,7 +259,7 @@ impl ParamSet {
                 format_number(value),
                 def.unit,
                 def.range(),
-                def.doc,
+                def.meaning(),
                 self.files[self.origin[i]].display()
             ));
         }
@@ -279,7 +302,7 @@ pub fn markdown_table(set: &ParamSet, base_text: &str) -> String {
             format_number(value),
             def.unit,
             def.range(),
-            def.doc.replace('|', "\\|"),
+            def.meaning().replace('|', "\\|"),
             sources.get(def.key.name()).copied().unwrap_or("assumed"),
         ));
     }

@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::error::ParamError;
+use super::rc::{OutputsConfig, RcConfig, outputs_config, rc_config};
 use super::registry::Key;
 use super::set::ParamSet;
 use crate::control::{ControllerConfig, Gains, Limits};
@@ -55,8 +56,6 @@ pub struct PilotConfig {
     pub yaw_rate: f64,
     pub yaw_expo: f64,
     pub rp_expo: f64,
-    /// Fraction of full stick.
-    pub deadzone: f64,
     /// Fraction of the throttle range, each side of mid-stick.
     pub throttle_deadzone: f64,
     /// s.
@@ -160,6 +159,9 @@ pub struct BatteryConfig {
     pub voltage_empty: f64,
     /// Induced (ideal) rotor power / battery power.
     pub efficiency: f64,
+    /// BATT_MONITOR 4 (analog voltage and current): the battery is measured; 0: there is no
+    /// monitor (no battery in SYS_STATUS, no BATTERY_STATUS, no battery failsafe).
+    pub monitored: bool,
 }
 
 /// The launcher's interlocks.
@@ -222,6 +224,8 @@ pub struct VehicleConfig {
     pub estimator: EstimatorConfig,
     pub faults: SimFaults,
     pub log: LogConfig,
+    pub rc: RcConfig,
+    pub outputs: OutputsConfig,
 }
 
 impl VehicleConfig {
@@ -252,6 +256,9 @@ impl VehicleConfig {
         let rocket = rocket_config(p);
         let launcher = launcher_config(p, &rocket, &airframe)?;
         let log = log_config(p)?;
+        let rc = rc_config(p)?;
+        let outputs = outputs_config(p)?;
+        check_trigger_output(p, &launcher, &outputs)?;
         Ok(Self {
             pilot,
             failsafe,
@@ -270,6 +277,8 @@ impl VehicleConfig {
             estimator,
             faults,
             log,
+            rc,
+            outputs,
         })
     }
 
@@ -485,7 +494,6 @@ fn pilot_config(p: &ParamSet) -> Result<PilotConfig, ParamError> {
         yaw_rate: p.get(Key::PILOT_YAW_RATE_DPS).to_radians(),
         yaw_expo: p.get(Key::PILOT_YAW_EXPO),
         rp_expo: p.get(Key::PILOT_RP_EXPO),
-        deadzone: p.get(Key::PILOT_DEADZONE),
         throttle_deadzone: p.get(Key::PILOT_THROTTLE_DEADZONE) / 1000.0,
         override_timeout: p.get(Key::PILOT_OVERRIDE_TIMEOUT_S),
         gcs_sysid: whole(p, Key::PILOT_GCS_SYSID)? as u8,
@@ -553,6 +561,16 @@ fn battery_config(p: &ParamSet) -> Result<BatteryConfig, ParamError> {
         voltage_full: p.get(Key::BATTERY_VOLTAGE_FULL_V),
         voltage_empty: p.get(Key::BATTERY_VOLTAGE_EMPTY_V),
         efficiency: p.get(Key::BATTERY_EFFICIENCY),
+        monitored: match whole(p, Key::BATTERY_MONITOR)? {
+            0 => false,
+            4 => true,
+            _ => {
+                return Err(p.invalid(
+                    Key::BATTERY_MONITOR,
+                    "this vehicle simulates 0 (no monitor) and 4 (analog voltage and current)",
+                ));
+            }
+        },
     };
     if battery.voltage_empty >= battery.voltage_full {
         return Err(p.invalid(
@@ -685,8 +703,29 @@ fn log_config(p: &ParamSet) -> Result<LogConfig, ParamError> {
     })
 }
 
+/// The launcher's trigger output (LNCH_SERVO_CH) must be one DO_SET_SERVO can drive.
+fn check_trigger_output(
+    p: &ParamSet,
+    launcher: &LauncherConfig,
+    outputs: &OutputsConfig,
+) -> Result<(), ParamError> {
+    let channel = launcher.servo_channel;
+    if channel == 0 || outputs.settable(channel) {
+        return Ok(());
+    }
+    let key =
+        Key::named(&format!("servo.out{channel}_function")).unwrap_or(Key::LAUNCHER_SERVO_CHANNEL);
+    Err(p.invalid(
+        key,
+        format!(
+            "output {channel} is the launcher's trigger (LNCH_SERVO_CH): its function must be 0 \
+             (none), 1 or 51-66 (RC passthrough), which DO_SET_SERVO can drive"
+        ),
+    ))
+}
+
 /// A parameter that must be a whole number (an enumeration or a bit mask).
-fn whole(p: &ParamSet, key: Key) -> Result<i64, ParamError> {
+pub(super) fn whole(p: &ParamSet, key: Key) -> Result<i64, ParamError> {
     let v = p.get(key);
     if v.fract() != 0.0 {
         return Err(p.invalid(key, "must be a whole number"));

@@ -13,8 +13,8 @@ use crate::faults::{InjectedFaults, SensorFault};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
 use crate::time::SimTime;
 use crate::vehicle::{
-    Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, MotorTest, Refusal,
-    Severity, Sticks, TestThrottle,
+    Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, MotorTest, Override,
+    Refusal, Severity, Sticks, TestThrottle,
 };
 use crate::vocab::ShotText;
 
@@ -378,8 +378,9 @@ impl SimVehicle {
     }
 
     /// MAV_CMD_DO_SET_SERVO: on the launcher's output at or above its PWM threshold this fires
-    /// (so that stock mission items can launch); motor outputs are refused; other outputs
-    /// are not simulated and are accepted.
+    /// (so that stock mission items can launch); motor outputs, and outputs whose
+    /// SERVOn_FUNCTION gives them another use, are refused; other outputs are not simulated and
+    /// are accepted.
     pub fn set_servo(&mut self, channel: u16, pwm: u16) -> Result<(), Refusal> {
         if (1..=4).contains(&channel) {
             return Err(Refusal(format!("Set servo: output {channel} is a motor")));
@@ -389,6 +390,12 @@ impl SimVehicle {
         }
         if self.autopilot.launcher().is_fire_trigger(channel, pwm) {
             return self.fire_rocket();
+        }
+        if !self.config.outputs.settable(channel) {
+            let function = self.config.outputs.functions[usize::from(channel) - 1];
+            return Err(Refusal(format!(
+                "Set servo: output {channel} is in use (SERVO{channel}_FUNCTION {function})"
+            )));
         }
         Ok(())
     }
@@ -462,6 +469,9 @@ impl SimVehicle {
     /// The battery as its monitor reads it: SIM_BATT_VOLTAGE, an injected fault, or the model.
     /// None when the monitor is off (MAV_CMD_INJECT_FAILURE BATTERY OFF).
     pub fn battery_monitor(&self) -> Option<Battery> {
+        if !self.config.battery.monitored {
+            return None; // BATT_MONITOR 0
+        }
         let mut b = self.battery;
         if let Some(v) = self.config.faults.battery_voltage {
             b.voltage_v = v;
@@ -485,6 +495,16 @@ impl SimVehicle {
     /// MAV_CMD_INJECT_FAILURE: takes effect at once.
     pub fn set_injected_faults(&mut self, faults: InjectedFaults) {
         self.world.set_injected_faults(faults);
+    }
+
+    /// RC override channels from the ground station (its joystick's axes arrive as overrides
+    /// of the stick channels), through the simulated radio: SIM_RC_FAIL 1 loses them, 2 gives
+    /// neutral sticks with the throttle low instead.
+    pub fn rc_override(&mut self, overrides: &[Override], now: SimTime) -> Result<(), Refusal> {
+        match self.config.faults.rc_fail {
+            0 => self.autopilot.rc_override(overrides, now),
+            _ => self.set_sticks(Sticks::CENTRED, now),
+        }
     }
 
     /// Sticks from the ground station, through the simulated radio (SIM_RC_FAIL).

@@ -301,6 +301,9 @@ pub fn prepare(
         plan.home.origin,
         plan.home.heading_deg.to_radians(),
     )?;
+    for warning in vehicle.params().warnings() {
+        say(&format!("warning: {warning}"));
+    }
     if let Some(name) = &plan.scenario {
         let file = &Shipped::Scenario.find(name)?;
         let facade = Scenario::load(file)?.facade().ok_or_else(|| {

@@ -8,6 +8,7 @@ mod launcher;
 pub mod mission;
 mod mode;
 mod motor_test;
+mod rc;
 mod refusal;
 
 pub use autopilot::{
@@ -20,4 +21,5 @@ pub use launcher::Launcher;
 pub use mission::{MissionState, Plan, Task};
 pub use mode::FlightMode;
 pub use motor_test::{MotorTest, TestThrottle};
+pub use rc::{ModeSwitch, Override, RcInput, manual_control_pwm};
 pub use refusal::Refusal;

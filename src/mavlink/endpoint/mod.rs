@@ -40,7 +40,7 @@ impl MavlinkVehicle {
             commands: AutopilotCommands::default(),
             streams: StreamService::new(unix_epoch_us),
             missions: MissionService::default(),
-            sticks: SticksService::default(),
+            sticks: SticksService,
             signing: SigningService::default(),
             announcements: Announcements::default(),
         }
@@ -49,6 +49,7 @@ impl MavlinkVehicle {
     /// Telemetry that is due and the autopilot's events, to every link.
     pub fn poll(&mut self, v: &mut SimVehicle) {
         let mut out = Outbox::new(v.autopilot().sysid(), AUTOPILOT_COMPONENT);
+        self.sticks.poll(v, &mut out);
         self.announcements.autopilot_events(v, &mut out);
         params::announce_changes(v, &mut out);
         self.announcements.state_changes(v, &mut out);

@@ -148,38 +148,6 @@ fn normal_cdf(x: f64) -> f64 {
     }
 }
 
-/// A little edit distance, for "did you mean".
-fn distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let cur = row[j + 1];
-            row[j + 1] = if ca.eq_ignore_ascii_case(cb) {
-                prev
-            } else {
-                1 + prev.min(row[j]).min(cur)
-            };
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
-fn suggestion(name: &str) -> String {
-    let best = PARAMS
-        .iter()
-        .flat_map(|p| [p.mav_name, p.key.name()])
-        .map(|n| (distance(name, n), n))
-        .min();
-    match best {
-        Some((d, n)) if d <= 3 => format!("; did you mean `{n}`?"),
-        _ => String::new(),
-    }
-}
-
 impl Vary {
     /// `NAME=DIST`, checked: the parameter exists, the distribution is well formed, and its
     /// bounds (uniform), mean (normal) or values lie in the parameter's range.
@@ -195,7 +163,7 @@ impl Vary {
             fail(format!(
                 "unknown parameter `{name}` (a MAVLink name such as SIM_WIND_SPD or a file key \
                  such as wind.speed_mps; `firedrone-sitl params` lists them){}",
-                suggestion(name)
+                crate::params::any_name_hint(name)
             ))
         })?;
         if index == Key::SENSORS_SEED.index() {
@@ -423,14 +391,5 @@ mod tests {
         assert!((normal_cdf(0.0) - 0.5).abs() < 1e-7);
         assert!((normal_cdf(1.959_964) - 0.975).abs() < 1e-6);
         assert!((normal_cdf(-1.0) - 0.158_655_25).abs() < 1e-6);
-    }
-
-    #[test]
-    fn suggestions() {
-        assert_eq!(
-            suggestion("SIM_WIND_SPEED"),
-            "; did you mean `SIM_WIND_SPD`?"
-        );
-        assert_eq!(suggestion("XYZZY_PLUGH_FROB"), "");
     }
 }

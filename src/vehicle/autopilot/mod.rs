@@ -28,7 +28,8 @@ use super::mode::FlightMode;
 use super::refusal::Refusal;
 use crate::control::{Estimate, Setpoint, YawTarget};
 use crate::params::{
-    AutopilotConfig, FailsafeConfig, FenceConfig, LandingConfig, PilotConfig, VehicleConfig,
+    AutopilotConfig, FailsafeConfig, FenceConfig, LandingConfig, PilotConfig, RcConfig,
+    VehicleConfig,
 };
 use crate::time::SimTime;
 
@@ -89,6 +90,8 @@ pub struct Autopilot {
     was_landed: bool,
     launcher: Launcher,
     pilot: PilotConfig,
+    /// The radio's calibration, stick channels and flight-mode switch.
+    rc: RcConfig,
     pilot_input: PilotInput,
     /// Collective thrust that carries the weight, as a fraction of the maximum (STABILIZE's
     /// mid-stick).
@@ -135,6 +138,7 @@ impl Autopilot {
             was_landed: true,
             launcher: Launcher::new(config.launcher),
             pilot: config.pilot,
+            rc: config.rc,
             pilot_input: PilotInput::default(),
             hover_thrust: hover_thrust(config),
             speed_xy: config.control.limits.speed_xy,
@@ -157,6 +161,7 @@ impl Autopilot {
         self.speed_down = config.control.limits.speed_down;
         self.launcher.set_config(config.launcher);
         self.pilot = config.pilot;
+        self.rc = config.rc;
         self.hover_thrust = hover_thrust(config);
         self.speed_xy = config.control.limits.speed_xy;
         self.failsafe = config.failsafe;
@@ -395,6 +400,7 @@ impl Autopilot {
     /// One autopilot step: the setpoint for the controller. Disarms after landing.
     pub fn update(&mut self, now: SimTime, estimate: &Estimate, landed: bool) -> Setpoint {
         self.now = now;
+        self.read_mode_switch(now);
         self.landing_checks(now, landed);
         self.failsafe_checks(now, estimate, landed);
         self.health_checks(now, estimate, landed);

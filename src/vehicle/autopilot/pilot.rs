@@ -8,9 +8,10 @@ use nalgebra::{Rotation3, Vector2, Vector3};
 
 use super::{Action, Autopilot, Refusal, Severity, hold};
 use crate::control::{Estimate, Setpoint, YawTarget};
-use crate::params::PilotConfig;
+use crate::params::{PilotConfig, RC_CHANNELS};
 use crate::time::SimTime;
 use crate::vehicle::FlightMode;
+use crate::vehicle::rc::{self, ModeSwitch, Override, RcInput};
 
 /// The pilot's sticks, already in the vehicle's terms.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,15 +58,17 @@ pub(super) struct PilotInput {
     last_update: Option<SimTime>,
     /// The loss has been handled (LOITER entered, operator told).
     lost_handled: bool,
+    /// The RC channels a ground station overrides.
+    rc: RcInput,
+    /// FLTMODE_CH's switch, and the position it last moved to (not yet taken).
+    mode_switch: ModeSwitch,
+    switched_to: Option<u8>,
 }
 
-/// Dead band then expo: a stick in [−1, 1] → a command in [−1, 1].
-fn shape(x: f64, deadzone: f64, expo: f64) -> f64 {
-    let x = x.clamp(-1.0, 1.0);
-    if x.abs() <= deadzone {
-        return 0.0;
-    }
-    let y = x.signum() * (x.abs() - deadzone) / (1.0 - deadzone).max(1e-6);
+/// Expo: a stick in [−1, 1] → a command in [−1, 1]. (The dead band is the RC channel's, RCn_DZ,
+/// already applied when the channel was read.)
+fn shape(x: f64, expo: f64) -> f64 {
+    let y = x.clamp(-1.0, 1.0);
     (1.0 - expo) * y + expo * y * y * y
 }
 
@@ -97,7 +100,46 @@ impl Autopilot {
         Ok(())
     }
 
-    /// The sticks, if fresh.
+    /// RC override (or MANUAL_CONTROL, which arrives as overrides of the stick channels): the
+    /// channels at `now`; the sticks are the RCMAP channels read against their calibration.
+    pub fn rc_override(&mut self, overrides: &[Override], now: SimTime) -> Result<(), Refusal> {
+        self.pilot_input.rc.apply(overrides, now);
+        match rc::sticks(
+            &self.pilot_input.rc,
+            &self.rc,
+            now,
+            self.pilot.override_timeout,
+        ) {
+            Some(sticks) => self.set_sticks(sticks, now),
+            None => Ok(()),
+        }
+    }
+
+    /// Every RC channel's PWM now (0: not heard).
+    pub fn rc_channels(&self) -> [u16; RC_CHANNELS] {
+        self.pilot_input
+            .rc
+            .all(self.now, self.pilot.override_timeout)
+    }
+
+    /// Where the flight-mode switch moved since the last call: its position (0-5) and the
+    /// mode FLTMODE1-6 give it (ArduCopter's number; the caller knows the numbers).
+    pub fn take_mode_switch(&mut self) -> Option<(u8, u8)> {
+        let position = self.pilot_input.switched_to.take()?;
+        Some((position, self.rc.flight_modes[usize::from(position)]))
+    }
+
+    /// Reads FLTMODE_CH (every update, as ArduCopter's rc_loop does).
+    pub(super) fn read_mode_switch(&mut self, now: SimTime) {
+        let pwm = self
+            .pilot_input
+            .rc
+            .pwm(self.rc.mode_channel, now, self.pilot.override_timeout);
+        if let Some(position) = self.pilot_input.mode_switch.update(pwm, now) {
+            self.pilot_input.switched_to = Some(position);
+        }
+    }
+
     /// The pilot's sticks now, if any are being received.
     pub fn current_sticks(&self) -> Option<Sticks> {
         self.sticks(self.now)
@@ -184,9 +226,9 @@ impl Autopilot {
             }
         };
         let c = self.pilot;
-        let forward = shape(sticks.forward, c.deadzone, c.rp_expo);
-        let right = shape(sticks.right, c.deadzone, c.rp_expo);
-        let yaw_stick = shape(sticks.yaw, c.deadzone, c.yaw_expo);
+        let forward = shape(sticks.forward, c.rp_expo);
+        let right = shape(sticks.right, c.rp_expo);
+        let yaw_stick = shape(sticks.yaw, c.yaw_expo);
         let yaw = if yaw_stick != 0.0 {
             self.pilot_input.yawing = true;
             YawTarget::Rate(yaw_stick * c.yaw_rate)
