@@ -14,9 +14,10 @@ pub use error::ParamError;
 pub use names::{any_name_hint, file_key_hint, mav_name_hint};
 pub use rc::{OutputsConfig, RC_CHANNELS, RcChannelConfig, RcConfig};
 pub use registry::{
-    Effect, Key, LINKED, PARAMS, ParamDef, index_of, index_of_mav_name, linked, resolve,
+    Effect, Key, LINKED, PARAMS, ParamDef, format_number, index_of, index_of_mav_name, linked,
+    resolve,
 };
-pub use set::{ParamSet, format_number, markdown_table};
+pub use set::{ParamSet, markdown_table};
 pub use vehicle::{
     AutopilotConfig, BatteryConfig, EkfFailsafeAction, FailsafeAction, FailsafeConfig, FenceConfig,
     LandingConfig, LauncherConfig, LogConfig, PilotConfig, RocketConfig, SimConfig, SimFaults,

@@ -8,8 +8,7 @@ use std::path::Path;
 
 use super::error::ParamError;
 use super::names::mav_name_hint;
-use super::registry::{PARAMS, index_of_mav_name};
-use super::set::format_number;
+use super::registry::{PARAMS, format_number, index_of_mav_name};
 
 /// A file's known lines as (registry index, value in file units), and the warning naming the
 /// lines skipped.

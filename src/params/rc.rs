@@ -4,8 +4,7 @@
 
 use super::error::ParamError;
 use super::registry::Key;
-use super::set::ParamSet;
-use super::vehicle::whole;
+use super::set::{ParamSet, whole};
 
 /// RC channels ArduPilot has (RC1_* … RC16_*), and outputs (SERVO1_* … SERVO16_*).
 pub const RC_CHANNELS: usize = 16;

@@ -465,6 +465,15 @@ registry! {
     TUNING_TUNE_MAX,                  "tuning.tune_max",                  "TUNE_MAX",           1.0, "",              0.0, ZERO_OK,         32767.0, "ArduCopter's the tuning knob's highest value", NO_EFFECT;
 }
 
+/// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).
+pub fn format_number(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Index of the parameter named `name` on MAVLink.
 pub fn index_of_mav_name(name: &str) -> Option<usize> {
     PARAMS.iter().position(|p| p.mav_name == name)

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use super::error::ParamError;
 use super::names::file_key_hint;
-use super::registry::{Key, LINKED, PARAMS, ParamDef, index_of, linked};
+use super::registry::{Key, LINKED, PARAMS, ParamDef, format_number, index_of, linked};
 
 /// One value per registry entry, with the file it came from.
 #[derive(Clone, Debug, PartialEq)]
@@ -318,11 +318,11 @@ fn mavlink_scale_note(def: &ParamDef) -> String {
     }
 }
 
-/// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).
-pub fn format_number(x: f64) -> String {
-    if x.is_nan() {
-        "nan".into()
-    } else {
-        format!("{x}")
+/// A parameter that must be a whole number (an enumeration or a bit mask).
+pub(super) fn whole(p: &ParamSet, key: Key) -> Result<i64, ParamError> {
+    let v = p.get(key);
+    if v.fract() != 0.0 {
+        return Err(p.invalid(key, "must be a whole number"));
     }
+    Ok(v as i64)
 }

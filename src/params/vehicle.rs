@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::ParamError;
 use super::rc::{OutputsConfig, RcConfig, outputs_config, rc_config};
 use super::registry::Key;
-use super::set::ParamSet;
+use super::set::{ParamSet, whole};
 use crate::control::{ControllerConfig, Gains, Limits};
 use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket, WindConfig, WindProfile};
 use crate::estimator::EstimatorConfig;
@@ -722,15 +722,6 @@ fn check_trigger_output(
              (none), 1 or 51-66 (RC passthrough), which DO_SET_SERVO can drive"
         ),
     ))
-}
-
-/// A parameter that must be a whole number (an enumeration or a bit mask).
-pub(super) fn whole(p: &ParamSet, key: Key) -> Result<i64, ParamError> {
-    let v = p.get(key);
-    if v.fract() != 0.0 {
-        return Err(p.invalid(key, "must be a whole number"));
-    }
-    Ok(v as i64)
 }
 
 /// BATT_FS_LOW_ACT / BATT_FS_CRT_ACT.
