@@ -356,6 +356,9 @@ pub fn prepare(
         plan.home.origin,
         plan.home.heading_deg.to_radians(),
     )?;
+    for warning in vehicle.params().warnings() {
+        say(&format!("warning: {warning}"));
+    }
     let restored = RestoredParam::of(&vehicle);
     if let Some(name) = &plan.scenario {
         let file = &Shipped::Scenario.find(name)?;
