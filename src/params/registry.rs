@@ -268,6 +268,16 @@ registry! {
     FENCE_MARGIN_M,                   "fence.margin_m",                   "FENCE_MARGIN",       1.0, "m",           1.0, ZERO_OK,         10.0, "guided targets must stay this far inside the fence (FENCE_MARGIN)";
     LOG_BITMASK,                      "log.bitmask",                      "LOG_BITMASK",        1.0, "",            0.0, ZERO_OK,    4194303.0, "what the DataFlash log records, ArduCopter's bits: 0 fast attitude (ANG, RATE at 400 Hz), 1 medium attitude (10 Hz), 2 GPS, 4 CTUN, 5 PSC, 6 RCIN, 7 IMU and BARO, 8 CMD, 9 BAT, 10 RCOU, 13 MAG, 18 fast IMU; 3, 11, 12, 15, 17, 19-21 accepted, no effect in simulation (0: no log)";
     LOG_DISARMED,                     "log.disarmed",                     "LOG_DISARMED",       1.0, "",            0.0, ZERO_OK,          3.0, "log while disarmed: 0 no (a log starts at arming), 1 yes, 2 yes (no USB here), 3 yes, and a log of a vehicle that never armed is discarded";
+    CAMERA_HFOV_DEG,                  "camera.hfov_deg",                  "FD_CAM_HFOV",        1.0, "deg",         0.0, POSITIVE,       179.9, "aiming camera's horizontal field of view (below 180)";
+    CAMERA_WIDTH_PX,                  "camera.width_px",                  "FD_CAM_WIDTH",       1.0, "px",          0.0, POSITIVE,      4096.0, "aiming camera's image width, even (H.264 4:2:0)";
+    CAMERA_HEIGHT_PX,                 "camera.height_px",                 "FD_CAM_HEIGHT",      1.0, "px",          0.0, POSITIVE,      4096.0, "aiming camera's image height, even (H.264 4:2:0)";
+    CAMERA_FPS,                       "camera.fps",                       "FD_CAM_FPS",         1.0, "Hz",          0.0, POSITIVE,      1000.0, "aiming camera's frames per second (wall clock live)";
+    CAMERA_X_M,                       "camera.x_m",                       "FD_CAM_X",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre ahead of the centre of gravity (paper body frame, like rocket.x_m)";
+    CAMERA_Y_M,                       "camera.y_m",                       "FD_CAM_Y",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre left of the centre of gravity (paper body frame)";
+    CAMERA_Z_M,                       "camera.z_m",                       "FD_CAM_Z",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre above the centre of gravity (paper body frame; negative = below)";
+    CAMERA_TILT_DEG,                  "camera.tilt_deg",                  "FD_CAM_TILT",        1.0, "deg",       -90.0, ZERO_OK,         90.0, "camera pitched up from the launcher tube's axis (0: boresighted)";
+    CAMERA_HUD,                       "camera.hud",                       "FD_CAM_HUD",         1.0, "",            0.0, ZERO_OK,          1.0, "head-up display over the picture: 1 on, 0 off";
+    CAMERA_VIEW,                      "camera.view",                      "FD_CAM_VIEW",        1.0, "",            0.0, ZERO_OK,          1.0, "picture: 0 visible, 1 thermal (white-hot)";
 }
 
 /// Index of the parameter named `name` on MAVLink.

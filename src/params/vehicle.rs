@@ -6,6 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::error::ParamError;
 use super::registry::Key;
 use super::set::ParamSet;
+use crate::camera::{CameraConfig, View};
 use crate::control::{ControllerConfig, Gains, Limits};
 use crate::dynamics::{Airframe, Environment, LaunchPulse, Rocket, WindConfig, WindProfile};
 use crate::estimator::EstimatorConfig;
@@ -222,6 +223,7 @@ pub struct VehicleConfig {
     pub estimator: EstimatorConfig,
     pub faults: SimFaults,
     pub log: LogConfig,
+    pub camera: CameraConfig,
 }
 
 impl VehicleConfig {
@@ -252,6 +254,7 @@ impl VehicleConfig {
         let rocket = rocket_config(p);
         let launcher = launcher_config(p, &rocket, &airframe)?;
         let log = log_config(p)?;
+        let camera = camera_config(p)?;
         Ok(Self {
             pilot,
             failsafe,
@@ -270,6 +273,7 @@ impl VehicleConfig {
             estimator,
             faults,
             log,
+            camera,
         })
     }
 
@@ -628,6 +632,44 @@ fn launcher_config(
         servo_channel: channel as u16,
         servo_fire_pwm: p.get(Key::LAUNCHER_SERVO_FIRE_PWM) as u16,
     })
+}
+
+/// The aiming camera (FD_CAM_*): the mount from the paper's body frame, as the rocket's seat;
+/// what the renderer cannot draw (an odd size, a field of view of 180°) is refused by its own
+/// check, under the parameter's name and value.
+fn camera_config(p: &ParamSet) -> Result<CameraConfig, ParamError> {
+    let flag = |key: Key| -> Result<bool, ParamError> { Ok(whole(p, key)? == 1) };
+    let config = CameraConfig {
+        hfov_deg: p.get(Key::CAMERA_HFOV_DEG),
+        width_px: whole(p, Key::CAMERA_WIDTH_PX)? as u32,
+        height_px: whole(p, Key::CAMERA_HEIGHT_PX)? as u32,
+        fps: p.get(Key::CAMERA_FPS),
+        mount_frd: frd_from_paper_body(Vector3::new(
+            p.get(Key::CAMERA_X_M),
+            p.get(Key::CAMERA_Y_M),
+            p.get(Key::CAMERA_Z_M),
+        )),
+        tilt_deg: p.get(Key::CAMERA_TILT_DEG),
+        hud: flag(Key::CAMERA_HUD)?,
+        view: if flag(Key::CAMERA_VIEW)? {
+            View::Thermal
+        } else {
+            View::Visible
+        },
+    };
+    config.validate().map_err(|e| {
+        // The mount is three parameters: the one farthest out is named.
+        let key = Key::named(e.name).unwrap_or_else(|| {
+            let mount = [Key::CAMERA_X_M, Key::CAMERA_Y_M, Key::CAMERA_Z_M];
+            let farthest = |a: &Key, b: &Key| p.get(*a).abs().total_cmp(&p.get(*b).abs());
+            mount
+                .into_iter()
+                .max_by(farthest)
+                .unwrap_or(Key::CAMERA_X_M)
+        });
+        p.invalid(key, e.reason)
+    })?;
+    Ok(config)
 }
 
 /// The sensors' `SIM_*` values. Where ArduPilot 4.6 renamed a parameter (SIM_GPS_* to
