@@ -1,6 +1,7 @@
 //! Simulation: the world step that ties physics and control, headless scenarios and
 //! their flight log.
 
+pub mod camera_view;
 mod external_world;
 mod fixed;
 mod flight_log;

@@ -7,14 +7,15 @@ use std::path::{Path, PathBuf};
 use nalgebra::Vector3;
 
 use super::world::World;
+use crate::camera::Site;
 use crate::control::Estimate;
 use crate::dynamics::{BodyState, Facade, Impact, Rocket, Shot, fly, separate};
 use crate::faults::{InjectedFaults, SensorFault};
 use crate::params::{PARAMS, ParamError, ParamSet, VehicleConfig};
 use crate::time::SimTime;
 use crate::vehicle::{
-    Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, MotorTest, Refusal,
-    Severity, Sticks, TestThrottle,
+    Action, Autopilot, BatteryReading, FlightSample, GeoPoint, Health, Interlock, MotorTest,
+    Refusal, Severity, Sticks, TestThrottle,
 };
 use crate::vocab::ShotText;
 
@@ -38,6 +39,9 @@ fn located(mut config: VehicleConfig, origin: GeoPoint) -> VehicleConfig {
 
 /// Fire attempts kept for observers (a flood of refused commands must not grow memory).
 const FIRE_JOURNAL_LEN: usize = 32;
+/// Rounds that left, kept for the camera (in flight, then their scorch marks): a magazine
+/// holds at most 16, so this is several reloads' worth.
+const LAUNCHES_KEPT: usize = 64;
 
 /// A fire command (MAVLink, mission or servo trigger) and what came of it. The training
 /// recorder reads these; `seq` counts every attempt since the vehicle started.
@@ -86,8 +90,12 @@ pub struct SimVehicle {
     /// Where changed parameters persist (None: nowhere).
     state_file: Option<PathBuf>,
     params_dirty: bool,
-    /// The building the launcher aims at, if one is defined (scenarios define it).
+    /// The building the launcher aims at, if one is defined (scenarios define it), and where
+    /// the operator is meant to launch from (for the camera's scene), if known.
     facade: Option<Facade>,
+    launch_point: Option<Vector3<f64>>,
+    /// The last LAUNCHES_KEPT rounds that left, with their launch times, oldest first.
+    launches: std::collections::VecDeque<(SimTime, FiredRound)>,
     last_impact: Option<Impact>,
     motor_test: Option<MotorTest>,
     /// A SIM_SHOVE was started and SIM_SHOVE_TIME is to return to 0 when it ends.
@@ -142,6 +150,8 @@ impl SimVehicle {
             state_file,
             params_dirty: false,
             facade: None,
+            launch_point: None,
+            launches: Default::default(),
             last_impact: None,
             motor_test: None,
             shove_started: false,
@@ -152,14 +162,18 @@ impl SimVehicle {
         })
     }
 
-    /// The same vehicle switched off and on again: parameters re-read, on the ground at home.
+    /// The same vehicle switched off and on again: parameters re-read, on the ground at home,
+    /// at the same site (the building does not move).
     pub fn rebooted(&self) -> Result<Self, ParamError> {
-        Self::new(
+        let mut v = Self::new(
             self.files.clone(),
             self.state_file.clone(),
             self.origin,
             self.heading,
-        )
+        )?;
+        v.facade = self.facade;
+        v.launch_point = self.launch_point;
+        Ok(v)
     }
 
     pub fn time(&self) -> SimTime {
@@ -300,9 +314,51 @@ impl SimVehicle {
         Ok(airframe)
     }
 
-    /// The building the launcher aims at (None: impacts are not scored).
+    /// The building the launcher aims at (None: impacts are not scored), with no launch
+    /// point (`set_site` gives one).
     pub fn set_facade(&mut self, facade: Option<Facade>) {
         self.facade = facade;
+        self.launch_point = None;
+    }
+
+    /// The site: the building the launcher aims at and the launch point (None: no building,
+    /// impacts are not scored).
+    pub fn set_site(&mut self, site: Option<Site>) {
+        self.facade = site.map(|s| s.facade);
+        self.launch_point = site.map(|s| s.launch_point);
+    }
+
+    /// The site the camera draws, if there is a building. Without a known launch point the
+    /// window's centre stands in for it (it only places the neighbouring buildings).
+    pub fn site(&self) -> Option<Site> {
+        self.facade.map(|facade| Site {
+            facade,
+            launch_point: self.launch_point.unwrap_or(facade.window_centre),
+        })
+    }
+
+    /// The building the launcher aims at, if any.
+    pub fn facade(&self) -> Option<&Facade> {
+        self.facade.as_ref()
+    }
+
+    /// The rounds that left (at most the last 64), with their launch times, oldest first.
+    pub fn launches(&self) -> impl Iterator<Item = &(SimTime, FiredRound)> {
+        self.launches.iter()
+    }
+
+    /// The interlock that would refuse MAV_CMD_DO_FIRE_ROCKET now, from the same estimate and
+    /// range `fire_rocket` checks (None: it would fire).
+    pub fn fire_interlock(&self) -> Option<Interlock> {
+        let estimate = self.world.estimate();
+        self.autopilot
+            .fire_interlock(&estimate, self.target_range(&estimate))
+    }
+
+    /// What the range interlock measures: from the estimated position to the window's centre.
+    fn target_range(&self, estimate: &Estimate) -> Option<f64> {
+        self.facade
+            .map(|f| (f.window_centre - estimate.position).norm())
     }
 
     /// Where the last rocket went.
@@ -335,9 +391,7 @@ impl SimVehicle {
     fn try_fire(&mut self) -> Result<FiredRound, Refusal> {
         let truth = *self.world.plant().state();
         let estimate = self.world.estimate();
-        let range = self
-            .facade
-            .map(|f| (f.window_centre - estimate.position).norm());
+        let range = self.target_range(&estimate);
         let round = self.autopilot.fire(self.world.time(), &estimate, range)?;
         let (_, shot) = self
             .world
@@ -371,10 +425,15 @@ impl SimVehicle {
             self.autopilot
                 .notify(Severity::Info, ShotText::NotScored.sentence());
         }
-        Ok(FiredRound {
+        let fired = FiredRound {
             impact: self.facade.and(self.last_impact),
             ..fired
-        })
+        };
+        if self.launches.len() == LAUNCHES_KEPT {
+            self.launches.pop_front();
+        }
+        self.launches.push_back((self.world.time(), fired));
+        Ok(fired)
     }
 
     /// MAV_CMD_DO_SET_SERVO: on the launcher's output at or above its PWM threshold this fires

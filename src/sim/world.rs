@@ -336,6 +336,12 @@ impl World {
         pulse: &LaunchPulse,
     ) -> Result<Separation, SeparationError> {
         let sep = separate(self.plant.airframe(), self.plant.state(), rocket)?;
+        self.separate_now(&sep, pulse);
+        Ok(sep)
+    }
+
+    /// `sep` takes effect now, and `pulse` from now.
+    fn separate_now(&mut self, sep: &Separation, pulse: &LaunchPulse) {
         self.plant
             .set_model(sep.airframe, *self.plant.environment());
         self.plant.set_state(sep.state);
@@ -345,7 +351,6 @@ impl World {
         self.pulse = (pulse.duration_us > 0)
             .then(|| (pulse.wrench(), self.time.after_micros(pulse.duration_us)));
         self.cg_shift += sep.cg_shift_frd;
-        Ok(sep)
     }
 
     /// The magazine was loaded again: new rounds sit where the first one did.
@@ -353,25 +358,40 @@ impl World {
         self.cg_shift = nalgebra::Vector3::zeros();
     }
 
-    /// Fires the configured rocket (`VehicleConfig::rocket`): the launch, and the rocket as it
-    /// leaves the muzzle at the muzzle speed along x_b. Every round sits where the first did,
-    /// so later rounds are measured from the centre of gravity as it has moved.
-    pub fn fire(&mut self) -> Result<(Separation, Shot), SeparationError> {
+    /// The next round (`VehicleConfig::rocket`) where it sits now: every round sits where the
+    /// first did, so later rounds are measured from the centre of gravity as it has moved.
+    pub fn next_rocket(&self) -> Rocket {
+        let rc = self.config.rocket.rocket;
+        Rocket {
+            position_frd: rc.position_frd - self.cg_shift,
+            ..rc
+        }
+    }
+
+    /// What firing now would do, without firing: the separation, and the rocket as it leaves
+    /// the muzzle at the muzzle speed along x_b, in the wind of the moment. The one place a
+    /// `Shot` is made from the vehicle: `fire` flies this, a HUD predicts with it.
+    pub fn muzzle_shot(&self) -> Result<(Separation, Shot), SeparationError> {
         let rc = self.config.rocket;
-        let rocket = Rocket {
-            position_frd: rc.rocket.position_frd - self.cg_shift,
-            ..rc.rocket
-        };
-        let sep = self.launch(&rocket, &rc.pulse)?;
-        let attitude = self.plant.state().attitude;
+        let state = self.plant.state();
+        let sep = separate(self.plant.airframe(), state, &self.next_rocket())?;
         let shot = Shot {
             position: sep.rocket_position_ned,
             velocity: sep.rocket_velocity_ned
-                + attitude * nalgebra::Vector3::new(rc.muzzle_speed, 0.0, 0.0),
+                + state.attitude * nalgebra::Vector3::new(rc.muzzle_speed, 0.0, 0.0),
             drag_per_mass: rc.drag_per_mass,
             wind: self.wind.velocity_ned(),
             gravity: self.config.environment.gravity,
         };
+        Ok((sep, shot))
+    }
+
+    /// Fires the configured rocket: `muzzle_shot`'s separation takes effect now, with the
+    /// friction pulse, and its shot is returned.
+    pub fn fire(&mut self) -> Result<(Separation, Shot), SeparationError> {
+        let (sep, shot) = self.muzzle_shot()?;
+        let pulse = self.config.rocket.pulse;
+        self.separate_now(&sep, &pulse);
         Ok((sep, shot))
     }
 

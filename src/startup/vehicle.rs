@@ -303,13 +303,13 @@ pub fn prepare(
     )?;
     if let Some(name) = &plan.scenario {
         let file = &Shipped::Scenario.find(name)?;
-        let facade = Scenario::load(file)?.facade().ok_or_else(|| {
+        let site = Scenario::load(file)?.site().ok_or_else(|| {
             format!(
                 "{}: no building to score against (needs target, launch_point and window)",
                 file.display()
             )
         })?;
-        vehicle.set_facade(Some(facade));
+        vehicle.set_site(Some(site));
     }
     // A bad training file stops here, before anything listens.
     let task = match &plan.training {

@@ -100,7 +100,10 @@ impl Session {
         start_unix_us: u64,
     ) -> (Self, JournalLine) {
         if let Some(t) = &task {
-            vehicle.set_facade(Some(t.facade));
+            vehicle.set_site(Some(crate::camera::Site {
+                facade: t.facade,
+                launch_point: ned(t.launch_point),
+            }));
         }
         let params_changed = PARAMS
             .iter()

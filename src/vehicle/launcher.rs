@@ -2,6 +2,7 @@
 //! airborne and a round loaded; it fires only when armed and with the vehicle steady; it goes
 //! safe after the last round and on landing. Each refusal says which condition failed.
 
+use super::interlock::{FireConditions, Interlock};
 use super::refusal::Refusal;
 use crate::params::LauncherConfig;
 use crate::time::SimTime;
@@ -79,6 +80,24 @@ impl Launcher {
         Ok(())
     }
 
+    /// What the interlocks see now: the launcher's own state and the vehicle's `speed` (m/s),
+    /// `tilt` (rad) and `range` to the target window, if there is a target.
+    fn conditions(&self, speed: f64, tilt: f64, range: Option<f64>) -> FireConditions {
+        FireConditions {
+            armed: self.armed,
+            loaded: self.loaded,
+            speed,
+            tilt,
+            range,
+        }
+    }
+
+    /// The interlock that would refuse a fire now (None: it would be accepted); what `fire`
+    /// checks, asked without firing.
+    pub fn interlock(&self, speed: f64, tilt: f64, range: Option<f64>) -> Option<Interlock> {
+        Interlock::first(&self.config, &self.conditions(speed, tilt, range))
+    }
+
     /// Checks every firing interlock and, if all hold, uses one round. The caller then carries
     /// out the launch. `speed` (m/s) and `tilt` (rad) are the vehicle's; `range` is the distance
     /// to the target window, if there is a target.
@@ -89,40 +108,8 @@ impl Launcher {
         tilt: f64,
         range: Option<f64>,
     ) -> Result<u32, Refusal> {
-        if !self.armed {
-            return Err(Refusal("Fire: launcher not armed".into()));
-        }
-        if self.loaded == 0 {
-            return Err(Refusal("Fire: magazine empty".into()));
-        }
-        if speed > self.config.max_speed {
-            return Err(Refusal(format!(
-                "Fire: moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
-                self.config.max_speed
-            )));
-        }
-        if tilt > self.config.max_tilt {
-            return Err(Refusal(format!(
-                "Fire: tilted {:.1} deg (LNCH_MAX_TILT {:.1})",
-                tilt.to_degrees(),
-                self.config.max_tilt.to_degrees()
-            )));
-        }
-        let (min, max) = (self.config.range_min, self.config.range_max);
-        if min > 0.0 || max > 0.0 {
-            let Some(range) = range else {
-                return Err(Refusal("Fire: range check on but no target".into()));
-            };
-            if range < min {
-                return Err(Refusal(format!(
-                    "Fire: target {range:.1} m, nearer than LNCH_RNG_MIN {min:.1}"
-                )));
-            }
-            if max > 0.0 && range > max {
-                return Err(Refusal(format!(
-                    "Fire: target {range:.1} m, beyond LNCH_RNG_MAX {max:.1}"
-                )));
-            }
+        if let Some(why) = self.interlock(speed, tilt, range) {
+            return Err(why.refusal());
         }
         self.loaded -= 1;
         self.fired += 1;

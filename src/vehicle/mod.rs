@@ -3,6 +3,7 @@
 
 mod autopilot;
 mod geo;
+mod interlock;
 mod land_detector;
 mod launcher;
 pub mod mission;
@@ -15,6 +16,7 @@ pub use autopilot::{
     Severity, Sticks,
 };
 pub use geo::{GeoPoint, LocalFrame};
+pub use interlock::{FireConditions, Interlock};
 pub use land_detector::LandDetector;
 pub use launcher::Launcher;
 pub use mission::{MissionState, Plan, Task};

@@ -223,6 +223,14 @@ impl Scenario {
         facade_of(self.target?, self.launch_point?, self.window?)
     }
 
+    /// The building and the launch point, as the camera draws them (None without a building).
+    pub fn site(&self) -> Option<crate::camera::Site> {
+        Some(crate::camera::Site {
+            facade: self.facade()?,
+            launch_point: ned_from_paper(self.launch_point?.paper()),
+        })
+    }
+
     /// Reads and checks a scenario file. Parameter paths are made relative to its folder.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = crate::builtin::read(path).map_err(|source| ScenarioError::Io {

@@ -8,7 +8,9 @@ use std::iter::Peekable;
 use nalgebra::{Vector2, Vector3};
 
 use super::file::{Scenario, ScheduledEvent, Step};
+use super::film::{Film, Filming};
 use super::summary::{LaunchReport, StepReport, Summary};
+use crate::camera::Snapshot;
 use crate::control::{Estimate, Setpoint, YawTarget, wrap_pi};
 use crate::dynamics::{BodyState, Facade, fly};
 use crate::frames::{
@@ -16,9 +18,12 @@ use crate::frames::{
     paper_yaw_from_ned_heading,
 };
 use crate::params::{ParamSet, VehicleConfig};
+use crate::sim::FiredRound;
+use crate::sim::camera_view::{LauncherView, hud_data, of_world};
 use crate::sim::flight_log::{FlightLog, LOG_INTERVAL_US, LoggedTarget};
 use crate::sim::world::World;
 use crate::time::SimTime;
+use crate::vehicle::{FireConditions, Interlock};
 
 /// Distance from the hold point that counts as recovered after the launch, m.
 const RECOVERED_M: f64 = 0.1;
@@ -32,8 +37,19 @@ const TURN_DONE_RATE: f64 = 0.01;
 pub fn run<W: Write>(
     scenario: &Scenario,
     params: &ParamSet,
-    mut log: Option<&mut FlightLog<W>>,
+    log: Option<&mut FlightLog<W>>,
 ) -> std::io::Result<Summary> {
+    run_filmed(scenario, params, log, None)
+}
+
+/// `run`, with the aiming camera's frames handed to `camera` as they come due.
+pub fn run_filmed<W: Write>(
+    scenario: &Scenario,
+    params: &ParamSet,
+    mut log: Option<&mut FlightLog<W>>,
+    camera: Option<&mut dyn Filming>,
+) -> std::io::Result<Summary> {
+    let mut film = camera.map(Film::new);
     let mut f = Flight::new(scenario, params)?;
     let end = SimTime::from_micros((scenario.max_duration_s * 1e6) as u64);
     loop {
@@ -58,6 +74,9 @@ pub fn run<W: Write>(
         }
         if now >= f.next_log {
             f.log_row(log.as_deref_mut())?;
+        }
+        if let Some(film) = film.as_mut() {
+            film.shoot(now, &f.fired, || f.snapshot(step))?;
         }
         f.world.step();
         f.summary.crashed = f.world.plant().crashed();
@@ -91,6 +110,10 @@ struct Flight<'a> {
     at_launch_since: Option<SimTime>,
     /// When the rocket left and the point held then.
     launched: Option<(SimTime, Vector3<f64>)>,
+    /// The rounds that left, with their launch times (for the camera).
+    fired: Vec<(SimTime, FiredRound)>,
+    /// Where the run started (its altitude is the HUD's zero).
+    start: Vector3<f64>,
     summary: Summary,
 }
 
@@ -120,6 +143,8 @@ impl<'a> Flight<'a> {
             next_log: SimTime::ZERO,
             at_launch_since: None,
             launched: None,
+            fired: Vec::new(),
+            start,
             summary: Summary {
                 name: scenario.name.clone(),
                 completed: false,
@@ -254,9 +279,21 @@ impl<'a> Flight<'a> {
             .world
             .fire()
             .map_err(|e| std::io::Error::other(e.to_string()))?;
+        let impact = fly(&shot, facade);
+        self.fired.push((
+            now,
+            FiredRound {
+                round: self.fired.len() as u32 + 1,
+                position: truth.position,
+                speed: truth.velocity.norm(),
+                tilt: truth.tilt(),
+                impact: Some(impact),
+                shot,
+            },
+        ));
         self.summary.launch = Some(LaunchReport {
             time_s: now.as_secs_f64(),
-            impact: fly(&shot, facade),
+            impact,
             hold_error_m: (truth.position - self.target).norm(),
             tilt_deg: truth.tilt().to_degrees(),
             altitude_excursion_m: 0.0,
@@ -265,6 +302,34 @@ impl<'a> Flight<'a> {
         });
         self.launched = Some((now, self.target));
         Ok(())
+    }
+
+    /// What the camera sees now, during `step`: the HUD shows the step as the mode, the
+    /// launcher armed with the vehicle while a round is left, and the launcher's own
+    /// interlock on the estimate (a headless operator fires on steadiness alone).
+    fn snapshot(&self, step: &Step) -> Snapshot {
+        let world = &self.world;
+        let estimate = world.estimate();
+        let config = world.config().launcher;
+        let loaded = config.rounds.saturating_sub(self.fired.len() as u32);
+        let armed = world.is_armed() && loaded > 0;
+        let conditions = FireConditions {
+            armed,
+            loaded,
+            speed: estimate.velocity.norm(),
+            tilt: estimate.tilt(),
+            range: self
+                .facade
+                .map(|f| (f.window_centre - estimate.position).norm()),
+        };
+        let launcher = LauncherView {
+            armed,
+            rounds_left: loaded,
+            interlock: Interlock::first(&config, &conditions),
+        };
+        let mode = step.label().to_uppercase();
+        let hud = hud_data(world, self.facade.as_ref(), mode, self.start.z, launcher);
+        of_world(world, self.fired.iter().map(|(t, r)| (*t, r)), hud)
     }
 
     /// `step` is done: its end, the turn it took, and whether the launch point is now held.

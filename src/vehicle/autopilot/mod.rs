@@ -23,6 +23,7 @@ use self::landing::RtlPhase;
 use self::pilot::PilotInput;
 pub use self::pilot::Sticks;
 use super::geo::{GeoPoint, LocalFrame};
+use super::interlock::Interlock;
 use super::launcher::Launcher;
 use super::mode::FlightMode;
 use super::refusal::Refusal;
@@ -201,6 +202,13 @@ impl Autopilot {
     ) -> Result<u32, Refusal> {
         self.launcher
             .fire(now, estimate.velocity.norm(), estimate.tilt(), range)
+    }
+
+    /// The interlock that would refuse MAV_CMD_DO_FIRE_ROCKET now (None: it would fire): the
+    /// checks `fire` makes, on the same estimate and range, without firing.
+    pub fn fire_interlock(&self, estimate: &Estimate, range: Option<f64>) -> Option<Interlock> {
+        self.launcher
+            .interlock(estimate.velocity.norm(), estimate.tilt(), range)
     }
 
     /// Tells the operator something (a STATUSTEXT).
