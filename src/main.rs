@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use firedrone_sitl::link::{self, Endpoint, Speedup};
-use firedrone_sitl::startup::{self, ScenarioFlight, SweepArgs, VehicleArgs};
+use firedrone_sitl::startup::{self, FramesArgs, ScenarioFlight, SweepArgs, VehicleArgs};
 
 #[derive(Parser)]
 #[command(
@@ -102,6 +102,13 @@ enum Command {
         /// Extra parameter overlays applied after the scenario's own (repeatable).
         #[arg(long = "params")]
         params: Vec<PathBuf>,
+        /// Write the aiming camera's frames into DIR as PNG (frame-NNNNNN.png, launch-N.png,
+        /// impact-N.png).
+        #[arg(long, value_name = "DIR")]
+        frames: Option<PathBuf>,
+        /// Periodic frames per simulated second with --frames.
+        #[arg(long, value_name = "F", default_value_t = startup::DEFAULT_FRAMES_FPS, requires = "frames")]
+        frames_fps: f64,
     },
     /// Fly a scenario many times headless with parameters drawn at random, on every core;
     /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg and impacts.svg.
@@ -222,7 +229,15 @@ fn main() -> ExitCode {
             scenario: name,
             out,
             params,
-        }) => scenario(&name, &out, &params),
+            frames,
+            frames_fps,
+        }) => {
+            let frames = frames.map(|dir| FramesArgs {
+                dir,
+                fps: frames_fps,
+            });
+            scenario(&name, &out, &params, frames.as_ref())
+        }
         Some(Command::Sweep(cli)) => {
             let (args, out) = cli.split();
             sweep(&args, &out)
@@ -338,11 +353,11 @@ fn build_kind() -> &'static str {
     }
 }
 
-fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> Outcome {
-    let flight = ScenarioFlight::prepare(name, out, extra)?;
+fn scenario(name: &str, out: &Path, extra: &[PathBuf], frames: Option<&FramesArgs>) -> Outcome {
+    let flight = ScenarioFlight::prepare(name, out, extra, frames)?;
     let csv = flight.csv.clone();
     let started = std::time::Instant::now();
-    let summary = flight.fly()?;
+    let (summary, filmed) = flight.fly()?;
     let wall = started.elapsed();
     print!("{}", summary.render());
     println!(
@@ -351,6 +366,13 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> Outcome {
         build_kind(),
         csv.display()
     );
+    if let (Some(folder), Some(args)) = (filmed, frames) {
+        println!(
+            "  frames                  {} PNG in {}",
+            folder.written,
+            args.dir.display()
+        );
+    }
     // A scenario that did not complete is not an error, but not a success either.
     Ok(if summary.completed {
         ExitCode::SUCCESS

@@ -5,19 +5,30 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use super::frames::FrameFolder;
 use crate::builtin::Shipped;
 use crate::params::{ParamError, ParamSet, VehicleConfig};
 use crate::sim::FlightLog;
-use crate::sim::scenario::{Scenario, Summary};
+use crate::sim::scenario::{Filming, Scenario, Summary, run_filmed};
 use crate::sweep;
 
-/// `scenario NAME --out DIR`: ready to fly, DIR/flight.csv open with its header written.
+/// `scenario NAME --out DIR [--frames DIR]`: ready to fly, DIR/flight.csv open with its header
+/// written, the frames' folder made.
 pub struct ScenarioFlight {
     scenario: Scenario,
     params: ParamSet,
     log: FlightLog<BufWriter<File>>,
     /// The log's path.
     pub csv: PathBuf,
+    /// Where the camera's frames go, if asked.
+    pub frames: Option<FrameFolder>,
+}
+
+/// `--frames DIR [--frames-fps F]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FramesArgs {
+    pub dir: PathBuf,
+    pub fps: f64,
 }
 
 impl ScenarioFlight {
@@ -26,10 +37,24 @@ impl ScenarioFlight {
         name: &str,
         out: &Path,
         extra: &[PathBuf],
+        frames: Option<&FramesArgs>,
     ) -> Result<Self, Box<dyn std::error::Error>> {
         let file = Shipped::Scenario.find(name)?;
         let scenario = Scenario::load(&file)?;
         let params = scenario.param_set(extra)?;
+        let frames = match frames {
+            Some(f) => {
+                let site = scenario.site().ok_or_else(|| {
+                    format!(
+                        "{}: --frames needs a building to film (target, launch_point and window)",
+                        file.display()
+                    )
+                })?;
+                let config = VehicleConfig::from_params(&params)?;
+                Some(FrameFolder::create(&f.dir, f.fps, &site, &config)?)
+            }
+            None => None,
+        };
         std::fs::create_dir_all(out)
             .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
         let csv = out.join("flight.csv");
@@ -41,14 +66,16 @@ impl ScenarioFlight {
             params,
             log: FlightLog::new(writer)?,
             csv,
+            frames,
         })
     }
 
-    /// Flies it headless and closes the log.
-    pub fn fly(mut self) -> Result<Summary, Box<dyn std::error::Error>> {
-        let summary = crate::sim::scenario::run(&self.scenario, &self.params, Some(&mut self.log))?;
+    /// Flies it headless (filming it if asked) and closes the log; returns the frames' folder.
+    pub fn fly(mut self) -> Result<(Summary, Option<FrameFolder>), Box<dyn std::error::Error>> {
+        let camera = self.frames.as_mut().map(|f| f as &mut dyn Filming);
+        let summary = run_filmed(&self.scenario, &self.params, Some(&mut self.log), camera)?;
         self.log.finish()?;
-        Ok(summary)
+        Ok((summary, self.frames))
     }
 }
 

@@ -12,10 +12,14 @@
 
 pub mod commands;
 pub mod exposure;
+pub mod frames;
 pub mod vehicle;
 
-pub use commands::{ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep};
+pub use commands::{
+    FramesArgs, ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep,
+};
 pub use exposure::Exposure;
+pub use frames::{DEFAULT_FRAMES_FPS, FrameFolder};
 pub use vehicle::{
     DEFAULT_HOME, Home, Prepared, StateDir, VehicleArgs, VehiclePlan, plan, prepare, record_dir,
     session_dir,

@@ -10,7 +10,7 @@ use nalgebra::{Vector2, Vector3};
 use super::file::{Scenario, ScheduledEvent, Step};
 use super::film::{Film, Filming};
 use super::summary::{LaunchReport, StepReport, Summary};
-use crate::camera::Snapshot;
+use crate::camera::{HudData, Snapshot};
 use crate::control::{Estimate, Setpoint, YawTarget, wrap_pi};
 use crate::dynamics::{BodyState, Facade, fly};
 use crate::frames::{
@@ -114,6 +114,8 @@ struct Flight<'a> {
     fired: Vec<(SimTime, FiredRound)>,
     /// Where the run started (its altitude is the HUD's zero).
     start: Vector3<f64>,
+    /// The HUD as it was when the last round was fired, and when.
+    launch_hud: Option<(SimTime, HudData)>,
     summary: Summary,
 }
 
@@ -145,6 +147,7 @@ impl<'a> Flight<'a> {
             launched: None,
             fired: Vec::new(),
             start,
+            launch_hud: None,
             summary: Summary {
                 name: scenario.name.clone(),
                 completed: false,
@@ -275,6 +278,7 @@ impl<'a> Flight<'a> {
     /// The rocket leaves: where it goes, and the vehicle at that moment.
     fn fire(&mut self, now: SimTime, facade: &Facade) -> std::io::Result<()> {
         let truth = self.world.truth();
+        self.launch_hud = Some((now, self.hud(Step::Fire.label().to_uppercase())));
         let (_, shot) = self
             .world
             .fire()
@@ -304,10 +308,21 @@ impl<'a> Flight<'a> {
         Ok(())
     }
 
-    /// What the camera sees now, during `step`: the HUD shows the step as the mode, the
-    /// launcher armed with the vehicle while a round is left, and the launcher's own
-    /// interlock on the estimate (a headless operator fires on steadiness alone).
+    /// What the camera sees now, during `step`. At a launch the HUD is the one of the moment
+    /// the operator fired (armed, the round still counted, its predicted impact).
     fn snapshot(&self, step: &Step) -> Snapshot {
+        let now = self.world.time();
+        let hud = match &self.launch_hud {
+            Some((at, hud)) if *at == now => hud.clone(),
+            _ => self.hud(step.label().to_uppercase()),
+        };
+        of_world(&self.world, self.fired.iter().map(|(t, r)| (*t, r)), hud)
+    }
+
+    /// The HUD now, showing `mode`: the launcher armed with the vehicle while a round is left,
+    /// and the launcher's own interlock on the estimate (a headless operator fires on
+    /// steadiness alone).
+    fn hud(&self, mode: String) -> HudData {
         let world = &self.world;
         let estimate = world.estimate();
         let config = world.config().launcher;
@@ -327,9 +342,7 @@ impl<'a> Flight<'a> {
             rounds_left: loaded,
             interlock: Interlock::first(&config, &conditions),
         };
-        let mode = step.label().to_uppercase();
-        let hud = hud_data(world, self.facade.as_ref(), mode, self.start.z, launcher);
-        of_world(world, self.fired.iter().map(|(t, r)| (*t, r)), hud)
+        hud_data(world, self.facade.as_ref(), mode, self.start.z, launcher)
     }
 
     /// `step` is done: its end, the turn it took, and whether the launch point is now held.
