@@ -58,7 +58,7 @@ struct RunArgs {
     wipe: bool,
     /// Score rockets against this scenario's building and window (its target, launch_point and
     /// window; paper frame with its origin at home: x north, y west, z up). A shipped scenario
-    /// by name (`paper`) or a file.
+    /// by name (`paper`) or a file. Without it (and without --training) the site is `paper`'s.
     #[arg(long, value_name = "NAME|FILE")]
     scenario: Option<String>,
     /// Allow listening on addresses other than loopback (reachable from other hosts).

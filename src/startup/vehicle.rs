@@ -285,7 +285,10 @@ pub struct Prepared {
     pub recording: Option<crate::record::Plan>,
 }
 
-/// Wipes, builds the vehicle, loads the scenario's facade and the training task, chooses the
+/// The shipped scenario whose site a plain run is at.
+pub const DEFAULT_SITE_SCENARIO: &str = "paper";
+
+/// Wipes, builds the vehicle, loads the scenario's site (the paper's by default) and the training task, chooses the
 /// recording's folder and applies the exposure policy. `say` hears what the operator is told
 /// on the way (the recording's folder, the `--insecure` warning).
 pub fn prepare(
@@ -301,7 +304,14 @@ pub fn prepare(
         plan.home.origin,
         plan.home.heading_deg.to_radians(),
     )?;
-    if let Some(name) = &plan.scenario {
+    // A plain run (neither --scenario nor --training, whose task brings its own) is at the
+    // paper's site, so a newcomer's camera shows the building and a newcomer's shot is scored.
+    let site_from = match (&plan.scenario, &plan.training) {
+        (Some(name), _) => Some(name.as_str()),
+        (None, None) => Some(DEFAULT_SITE_SCENARIO),
+        (None, Some(_)) => None,
+    };
+    if let Some(name) = site_from {
         let file = &Shipped::Scenario.find(name)?;
         let site = Scenario::load(file)?.site().ok_or_else(|| {
             format!(
@@ -366,6 +376,7 @@ pub fn prepare(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Vector3;
 
     fn args_in(state: &Path) -> VehicleArgs {
         VehicleArgs {
@@ -691,6 +702,26 @@ mod tests {
         let recording = prepared.recording.unwrap();
         assert_eq!(recording.dir, session);
         assert_eq!(recording.task.unwrap().name, "paper");
+    }
+
+    #[test]
+    fn a_plain_run_is_at_the_papers_site_and_a_scenario_brings_its_own() {
+        let dir = tempfile::tempdir().unwrap();
+        let site_of = |scenario: Option<&str>, training: Option<&str>| {
+            let args = VehicleArgs {
+                scenario: scenario.map(Into::into),
+                training: training.map(Into::into),
+                ..args_in(dir.path())
+            };
+            let prepared = prepare(plan(&args).unwrap(), &mut |_| {}).unwrap();
+            prepared.vehicle.site()
+        };
+        let plain = site_of(None, None).expect("the paper's site");
+        // The paper: launch point 32 m up over home, the window 3 m west (paper y left).
+        assert!((plain.launch_point - Vector3::new(0.0, 0.0, -32.0)).norm() < 1e-9);
+        assert!((plain.facade.window_centre - Vector3::new(0.0, -3.0, -32.0)).norm() < 1e-9);
+        assert_eq!(site_of(Some("paper-wind"), None), Some(plain));
+        assert_eq!(site_of(None, Some("paper")), None, "the task sets it later");
     }
 
     #[test]
