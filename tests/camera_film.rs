@@ -273,19 +273,24 @@ fn the_predicted_impact_mark_lands_where_the_rocket_struck() {
     );
 }
 
+/// `firedrone-sitl scenario paper --frames DIR --frames-fps FPS`, run in `dir`.
+fn film_paper(dir: &std::path::Path, frames: &std::path::Path, fps: &str) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"))
+        .current_dir(repo_path("."))
+        .args(["scenario", "paper", "--out"])
+        .arg(dir.join("out"))
+        .arg("--frames")
+        .arg(frames)
+        .args(["--frames-fps", fps])
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn scenario_frames_writes_the_periodic_launch_and_impact_frames() {
     let dir = tempfile::tempdir().unwrap();
     let frames = dir.path().join("frames");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"))
-        .current_dir(repo_path("."))
-        .args(["scenario", "paper", "--out"])
-        .arg(dir.path().join("out"))
-        .arg("--frames")
-        .arg(&frames)
-        .args(["--frames-fps", "0.5"])
-        .output()
-        .unwrap();
+    let out = film_paper(dir.path(), &frames, "0.5");
     assert!(
         out.status.success(),
         "{}",
@@ -309,15 +314,7 @@ fn scenario_frames_writes_the_periodic_launch_and_impact_frames() {
         .clone();
     assert_eq!((info.width, info.height), (640, 360));
 
-    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"))
-        .current_dir(repo_path("."))
-        .args(["scenario", "paper", "--out"])
-        .arg(dir.path().join("out"))
-        .arg("--frames")
-        .arg(&frames)
-        .args(["--frames-fps", "0"])
-        .output()
-        .unwrap();
+    let refused = film_paper(dir.path(), &frames, "0");
     assert!(!refused.status.success());
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(err.contains("--frames-fps 0"), "{err}");

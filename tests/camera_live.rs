@@ -2,15 +2,13 @@
 //! the autopilot's mode, altitude and heading, the launcher's own state and refusing
 //! interlock, and the scorer's impact of a rocket fired now; the picture shows the rounds
 //! that left.
-#![allow(deprecated)]
-
-#[macro_use]
 mod common;
 
 use common::gcs::Gcs;
 use firedrone_sitl::camera::{Renderer, Site};
 use firedrone_sitl::sim::camera_view::snapshot;
 
+/// The dialect's MAV_CMD_DO_FIRE_ROCKET and MAV_CMD_DO_ARM_LAUNCHER, and the results.
 const FIRE: u16 = 50000;
 const ARM_LAUNCHER: u16 = 50001;
 const ACCEPTED: u8 = 0;
