@@ -3,8 +3,8 @@
 //! seeded flickering fire, the ground's textures, the sky; and the smoke rising out of the
 //! window.
 
-use super::noise::{floor, hash, noise, round};
 use super::material::{GroundKind, Part, Smoke};
+use super::noise::{floor, hash, noise, round};
 use super::palette::Palette;
 use super::scene::{Hit, ROOF_FACE, ROOF_MARGIN_M, Rays, SILL_MIN_M, Surface, TARGET_FACE};
 use super::vec3::V3;

@@ -7,8 +7,8 @@
 //! is stored divided by its FMTU multiplier (so `GMS`, an `I` with multiplier `C`, is given in
 //! seconds and stored in milliseconds), rounded and saturated for integer formats.
 
-pub use super::catalogue::{HEADER_LEN, field_size};
 use super::catalogue::{self, FMT, FMTU, MULT, MessageDef, UNIT};
+pub use super::catalogue::{HEADER_LEN, field_size};
 
 /// The two sync bytes every record starts with (then the message id).
 pub const HEAD_BYTE1: u8 = 0xA3;

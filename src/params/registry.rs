@@ -465,6 +465,16 @@ registry! {
     TUNING_TUNE,                      "tuning.tune",                      "TUNE",               1.0, "",              0.0, ZERO_OK,           100.0, "ArduCopter's what the tuning knob (channel 6) tunes (0: nothing)", NO_EFFECT;
     TUNING_TUNE_MIN,                  "tuning.tune_min",                  "TUNE_MIN",           1.0, "",              0.0, ZERO_OK,         32767.0, "ArduCopter's the tuning knob's lowest value", NO_EFFECT;
     TUNING_TUNE_MAX,                  "tuning.tune_max",                  "TUNE_MAX",           1.0, "",              0.0, ZERO_OK,         32767.0, "ArduCopter's the tuning knob's highest value", NO_EFFECT;
+    CAMERA_HFOV_DEG,                  "camera.hfov_deg",                  "FD_CAM_HFOV",        1.0, "deg",         0.0, POSITIVE,       179.9, "aiming camera's horizontal field of view (below 180)";
+    CAMERA_WIDTH_PX,                  "camera.width_px",                  "FD_CAM_WIDTH",       1.0, "px",          0.0, POSITIVE,      4096.0, "aiming camera's image width, even (H.264 4:2:0)";
+    CAMERA_HEIGHT_PX,                 "camera.height_px",                 "FD_CAM_HEIGHT",      1.0, "px",          0.0, POSITIVE,      4096.0, "aiming camera's image height, even (H.264 4:2:0)";
+    CAMERA_FPS,                       "camera.fps",                       "FD_CAM_FPS",         1.0, "Hz",          0.0, POSITIVE,      1000.0, "aiming camera's frames per second (wall clock live)";
+    CAMERA_X_M,                       "camera.x_m",                       "FD_CAM_X",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre ahead of the centre of gravity (paper body frame, like rocket.x_m)";
+    CAMERA_Y_M,                       "camera.y_m",                       "FD_CAM_Y",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre left of the centre of gravity (paper body frame)";
+    CAMERA_Z_M,                       "camera.z_m",                       "FD_CAM_Z",           1.0, "m",          -5.0, ZERO_OK,          5.0, "camera's optical centre above the centre of gravity (paper body frame; negative = below)";
+    CAMERA_TILT_DEG,                  "camera.tilt_deg",                  "FD_CAM_TILT",        1.0, "deg",       -90.0, ZERO_OK,         90.0, "camera pitched up from the launcher tube's axis (0: boresighted)";
+    CAMERA_HUD,                       "camera.hud",                       "FD_CAM_HUD",         1.0, "",            0.0, ZERO_OK,          1.0, "head-up display over the picture: 1 on, 0 off";
+    CAMERA_VIEW,                      "camera.view",                      "FD_CAM_VIEW",        1.0, "",            0.0, ZERO_OK,          1.0, "picture: 0 visible, 1 thermal (white-hot)";
 }
 
 /// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).

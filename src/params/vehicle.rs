@@ -7,6 +7,7 @@ use super::error::ParamError;
 use super::rc::{OutputsConfig, RcConfig, outputs_config, rc_config};
 use super::registry::Key;
 use super::set::{ParamSet, whole};
+use crate::camera::{CameraConfig, View};
 use crate::control::{ControllerConfig, Gains, Limits};
 use crate::dynamics::{
     Airframe, Environment, LandingGear, LaunchPulse, Rocket, WindConfig, WindProfile,
@@ -182,27 +183,6 @@ pub struct LauncherConfig {
     pub servo_fire_pwm: u16,
 }
 
-impl LauncherConfig {
-    /// Why the steadiness interlocks refuse a launch at `speed` (m/s) and `tilt` (rad), or None
-    /// when the vehicle is steady enough. The launcher's refusal and a scenario's fire step
-    /// (which waits for this to be None) say the same words.
-    pub fn unsteady(&self, speed: f64, tilt: f64) -> Option<String> {
-        if speed > self.max_speed {
-            return Some(format!(
-                "moving at {speed:.2} m/s (LNCH_MAX_SPD {:.2})",
-                self.max_speed
-            ));
-        }
-        (tilt > self.max_tilt).then(|| {
-            format!(
-                "tilted {:.1} deg (LNCH_MAX_TILT {:.1})",
-                tilt.to_degrees(),
-                self.max_tilt.to_degrees()
-            )
-        })
-    }
-}
-
 /// One rocket and what firing it does (every round is alike).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RocketConfig {
@@ -249,6 +229,7 @@ pub struct VehicleConfig {
     pub log: LogConfig,
     pub rc: RcConfig,
     pub outputs: OutputsConfig,
+    pub camera: CameraConfig,
 }
 
 impl VehicleConfig {
@@ -282,6 +263,7 @@ impl VehicleConfig {
         let rc = rc_config(p)?;
         let outputs = outputs_config(p)?;
         check_trigger_output(p, &launcher, &outputs)?;
+        let camera = camera_config(p)?;
         Ok(Self {
             pilot,
             failsafe,
@@ -302,6 +284,7 @@ impl VehicleConfig {
             log,
             rc,
             outputs,
+            camera,
         })
     }
 
@@ -673,6 +656,44 @@ fn launcher_config(
         servo_channel: channel as u16,
         servo_fire_pwm: p.get(Key::LAUNCHER_SERVO_FIRE_PWM) as u16,
     })
+}
+
+/// The aiming camera (FD_CAM_*): the mount from the paper's body frame, as the rocket's seat;
+/// what the renderer cannot draw (an odd size, a field of view of 180°) is refused by its own
+/// check, under the parameter's name and value.
+fn camera_config(p: &ParamSet) -> Result<CameraConfig, ParamError> {
+    let flag = |key: Key| -> Result<bool, ParamError> { Ok(whole(p, key)? == 1) };
+    let config = CameraConfig {
+        hfov_deg: p.get(Key::CAMERA_HFOV_DEG),
+        width_px: whole(p, Key::CAMERA_WIDTH_PX)? as u32,
+        height_px: whole(p, Key::CAMERA_HEIGHT_PX)? as u32,
+        fps: p.get(Key::CAMERA_FPS),
+        mount_frd: frd_from_paper_body(Vector3::new(
+            p.get(Key::CAMERA_X_M),
+            p.get(Key::CAMERA_Y_M),
+            p.get(Key::CAMERA_Z_M),
+        )),
+        tilt_deg: p.get(Key::CAMERA_TILT_DEG),
+        hud: flag(Key::CAMERA_HUD)?,
+        view: if flag(Key::CAMERA_VIEW)? {
+            View::Thermal
+        } else {
+            View::Visible
+        },
+    };
+    config.validate().map_err(|e| {
+        // The mount is three parameters: the one farthest out is named.
+        let key = Key::named(e.name).unwrap_or_else(|| {
+            let mount = [Key::CAMERA_X_M, Key::CAMERA_Y_M, Key::CAMERA_Z_M];
+            let farthest = |a: &Key, b: &Key| p.get(*a).abs().total_cmp(&p.get(*b).abs());
+            mount
+                .into_iter()
+                .max_by(farthest)
+                .unwrap_or(Key::CAMERA_X_M)
+        });
+        p.invalid(key, e.reason)
+    })?;
+    Ok(config)
 }
 
 /// The sensors' `SIM_*` values. Where ArduPilot 4.6 renamed a parameter (SIM_GPS_* to

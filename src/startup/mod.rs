@@ -18,12 +18,16 @@
 pub mod banner;
 pub mod commands;
 pub mod exposure;
+pub mod frames;
 pub mod physics;
 pub mod vehicle;
 
 pub use banner::{StartFacts, banner};
-pub use commands::{ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep};
+pub use commands::{
+    FramesArgs, ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep,
+};
 pub use exposure::Exposure;
+pub use frames::{DEFAULT_FRAMES_FPS, FrameFolder};
 pub use physics::{
     JSON_PHYSICS_PORT, PhysicsArgs, PhysicsPlan, PreparedPhysics, plan_physics, prepare_physics,
 };

@@ -8,7 +8,9 @@ use std::iter::Peekable;
 use nalgebra::{Vector2, Vector3};
 
 use super::file::{Scenario, ScheduledEvent, Step};
+use super::film::{Film, Filming};
 use super::summary::{LaunchReport, StepReport, Summary};
+use crate::camera::{HudData, Snapshot};
 use crate::control::{Estimate, Setpoint, YawTarget, wrap_pi};
 use crate::dynamics::{BodyState, Facade, fly};
 use crate::frames::{
@@ -16,9 +18,12 @@ use crate::frames::{
     paper_yaw_from_ned_heading,
 };
 use crate::params::{LauncherConfig, ParamSet, VehicleConfig};
+use crate::sim::FiredRound;
+use crate::sim::camera_view::{LauncherView, hud_data, of_world};
 use crate::sim::flight_log::{FlightLog, LOG_INTERVAL_US, LoggedTarget};
 use crate::sim::world::World;
 use crate::time::SimTime;
+use crate::vehicle::{FireConditions, Interlock};
 
 /// Distance from the hold point that counts as recovered after the launch, m.
 const RECOVERED_M: f64 = 0.1;
@@ -34,8 +39,19 @@ const GOTO_SETTLED_SPEED: f64 = 0.2;
 pub fn run<W: Write>(
     scenario: &Scenario,
     params: &ParamSet,
-    mut log: Option<&mut FlightLog<W>>,
+    log: Option<&mut FlightLog<W>>,
 ) -> std::io::Result<Summary> {
+    run_filmed(scenario, params, log, None)
+}
+
+/// `run`, with the aiming camera's frames handed to `camera` as they come due.
+pub fn run_filmed<W: Write>(
+    scenario: &Scenario,
+    params: &ParamSet,
+    mut log: Option<&mut FlightLog<W>>,
+    camera: Option<&mut dyn Filming>,
+) -> std::io::Result<Summary> {
+    let mut film = camera.map(Film::new);
     let mut f = Flight::new(scenario, params)?;
     let end = SimTime::from_micros((scenario.max_duration_s * 1e6) as u64);
     loop {
@@ -60,6 +76,9 @@ pub fn run<W: Write>(
         }
         if now >= f.next_log {
             f.log_row(log.as_deref_mut())?;
+        }
+        if let Some(film) = film.as_mut() {
+            film.shoot(now, &f.fired, || f.snapshot(step))?;
         }
         f.world.step();
         f.summary.crashed = f.world.plant().crashed();
@@ -97,6 +116,12 @@ struct Flight<'a> {
     /// While the fire step waits: the moment closest to steady (the larger of speed and tilt
     /// as a share of its limit, the speed, the tilt, the limits then), to say why it never fired.
     closest_to_steady: Option<(f64, f64, f64, LauncherConfig)>,
+    /// The rounds that left, with their launch times (for the camera).
+    fired: Vec<(SimTime, FiredRound)>,
+    /// Where the run started (its altitude is the HUD's zero).
+    start: Vector3<f64>,
+    /// The HUD as it was when the last round was fired, and when.
+    launch_hud: Option<(SimTime, HudData)>,
     summary: Summary,
 }
 
@@ -127,6 +152,9 @@ impl<'a> Flight<'a> {
             at_launch_since: None,
             launched: None,
             closest_to_steady: None,
+            fired: Vec::new(),
+            start,
+            launch_hud: None,
             summary: Summary {
                 name: scenario.name.clone(),
                 completed: false,
@@ -240,7 +268,7 @@ impl<'a> Flight<'a> {
                 // An operator fires once the vehicle is steady.
                 let lim = self.world.config().launcher;
                 let (speed, tilt) = (estimate.velocity.norm(), estimate.tilt());
-                let steady = speed <= lim.max_speed && tilt <= lim.max_tilt;
+                let steady = Interlock::unsteady(&lim, speed, tilt).is_none();
                 let share = (speed / lim.max_speed).max(tilt / lim.max_tilt);
                 if !steady && self.closest_to_steady.is_none_or(|(best, ..)| share < best) {
                     self.closest_to_steady = Some((share, speed, tilt, lim));
@@ -302,7 +330,8 @@ impl<'a> Flight<'a> {
         let waited = now - self.step_start.as_secs_f64();
         let closest = self
             .closest_to_steady
-            .and_then(|(_, speed, tilt, lim)| lim.unsteady(speed, tilt))
+            .and_then(|(_, speed, tilt, lim)| Interlock::unsteady(&lim, speed, tilt))
+            .map(|why| why.reason())
             .map_or(String::new(), |why| format!(": at best {why}"));
         Some(format!(
             "no steady moment in {waited:.1} s at the fire step ({stopped}){closest}"
@@ -312,13 +341,26 @@ impl<'a> Flight<'a> {
     /// The rocket leaves: where it goes, and the vehicle at that moment.
     fn fire(&mut self, now: SimTime, facade: &Facade) -> std::io::Result<()> {
         let truth = self.world.truth();
+        self.launch_hud = Some((now, self.hud(Step::Fire.label().to_uppercase())));
         let (_, shot) = self
             .world
             .fire()
             .map_err(|e| std::io::Error::other(e.to_string()))?;
+        let impact = fly(&shot, facade);
+        self.fired.push((
+            now,
+            FiredRound {
+                round: self.fired.len() as u32 + 1,
+                position: truth.position,
+                speed: truth.velocity.norm(),
+                tilt: truth.tilt(),
+                impact: Some(impact),
+                shot,
+            },
+        ));
         self.summary.launch = Some(LaunchReport {
             time_s: now.as_secs_f64(),
-            impact: fly(&shot, facade),
+            impact,
             hold_error_m: (truth.position - self.target).norm(),
             tilt_deg: truth.tilt().to_degrees(),
             altitude_excursion_m: 0.0,
@@ -327,6 +369,43 @@ impl<'a> Flight<'a> {
         });
         self.launched = Some((now, self.target));
         Ok(())
+    }
+
+    /// What the camera sees now, during `step`. At a launch the HUD is the one of the moment
+    /// the operator fired (armed, the round still counted, its predicted impact).
+    fn snapshot(&self, step: &Step) -> Snapshot {
+        let now = self.world.time();
+        let hud = match &self.launch_hud {
+            Some((at, hud)) if *at == now => hud.clone(),
+            _ => self.hud(step.label().to_uppercase()),
+        };
+        of_world(&self.world, self.fired.iter().map(|(t, r)| (*t, r)), hud)
+    }
+
+    /// The HUD now, showing `mode`: the launcher armed with the vehicle while a round is left,
+    /// and the launcher's own interlock on the estimate (a headless operator fires on
+    /// steadiness alone).
+    fn hud(&self, mode: String) -> HudData {
+        let world = &self.world;
+        let estimate = world.estimate();
+        let config = world.config().launcher;
+        let loaded = config.rounds.saturating_sub(self.fired.len() as u32);
+        let armed = world.is_armed() && loaded > 0;
+        let conditions = FireConditions {
+            armed,
+            loaded,
+            speed: estimate.velocity.norm(),
+            tilt: estimate.tilt(),
+            range: self
+                .facade
+                .map(|f| (f.window_centre - estimate.position).norm()),
+        };
+        let launcher = LauncherView {
+            armed,
+            rounds_left: loaded,
+            interlock: Interlock::first(&config, &conditions),
+        };
+        hud_data(world, self.facade.as_ref(), mode, self.start.z, launcher)
     }
 
     /// `step` is done: its end, the turn it took, and whether the launch point is now held.
