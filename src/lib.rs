@@ -10,6 +10,7 @@ pub mod debrief;
 pub mod dynamics;
 pub mod estimator;
 pub mod faults;
+pub mod figures;
 pub mod files;
 pub mod frames;
 pub mod link;

@@ -91,7 +91,8 @@ struct RunArgs {
 enum Command {
     /// Run the MAVLink vehicle (same as no subcommand).
     Run(RunArgs),
-    /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv.
+    /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv, its
+    /// figures (the paper's Figures 6–8 and an overview, SVG) and DIR/index.html showing them.
     Scenario {
         /// A shipped scenario by name (`paper`) or a scenario file (TOML).
         #[arg(value_name = "NAME|FILE")]
@@ -342,7 +343,7 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> Outcome {
     let flight = ScenarioFlight::prepare(name, out, extra)?;
     let csv = flight.csv.clone();
     let started = std::time::Instant::now();
-    let summary = flight.fly()?;
+    let (summary, figures) = flight.fly()?;
     let wall = started.elapsed();
     print!("{}", summary.render());
     println!(
@@ -351,6 +352,9 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf]) -> Outcome {
         build_kind(),
         csv.display()
     );
+    if let Some(index) = figures.last() {
+        println!("  figures                 {}", index.display());
+    }
     // A scenario that did not complete is not an error, but not a success either.
     Ok(if summary.completed {
         ExitCode::SUCCESS

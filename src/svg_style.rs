@@ -1,4 +1,4 @@
-//! The look the SVG figures share (the debrief's page and a sweep's plots): one palette, one
+//! The look the SVG figures share (the debrief's page, a sweep's plots, a scenario's figures): one palette, one
 //! font family, the colour of each shot result, and how a plotters error reads. Text is left
 //! to the viewer's fonts (plotters' SVG backend), so nothing needs a font at build or run time.
 
@@ -45,6 +45,16 @@ pub fn result_color(result: ShotResult) -> RGBColor {
         ShotResult::Missed => VIOLATION,
         ShotResult::NotScored | ShotResult::NotFired => GREY,
     }
+}
+
+/// The ranges `x` and `y` widened (about their centres) so that a metre is as long across as up
+/// on a plotting area of `px` pixels.
+pub fn equal_aspect(x: (f64, f64), y: (f64, f64), px: (u32, u32)) -> ((f64, f64), (f64, f64)) {
+    let (pw, ph) = (f64::from(px.0.max(1)), f64::from(px.1.max(1)));
+    let scale = ((x.1 - x.0) / pw).max((y.1 - y.0) / ph);
+    let (cx, cy) = ((x.0 + x.1) / 2.0, (y.0 + y.1) / 2.0);
+    let (hw, hh) = (scale * pw / 2.0, scale * ph / 2.0);
+    ((cx - hw, cx + hw), (cy - hh, cy + hh))
 }
 
 /// A plotters error as the figure's error.

@@ -11,7 +11,8 @@ use crate::sim::FlightLog;
 use crate::sim::scenario::{Scenario, Summary};
 use crate::sweep;
 
-/// `scenario NAME --out DIR`: ready to fly, DIR/flight.csv open with its header written.
+/// `scenario NAME --out DIR`: ready to fly, DIR/flight.csv open with its header written; the
+/// figures and index.html follow it into DIR.
 pub struct ScenarioFlight {
     scenario: Scenario,
     params: ParamSet,
@@ -32,7 +33,7 @@ impl ScenarioFlight {
         let params = scenario.param_set(extra)?;
         std::fs::create_dir_all(out)
             .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-        let csv = out.join("flight.csv");
+        let csv = out.join(crate::figures::CSV);
         let writer = BufWriter::new(
             File::create(&csv).map_err(|e| format!("{}: cannot create: {e}", csv.display()))?,
         );
@@ -44,11 +45,19 @@ impl ScenarioFlight {
         })
     }
 
-    /// Flies it headless and closes the log.
-    pub fn fly(mut self) -> Result<Summary, Box<dyn std::error::Error>> {
+    /// Flies it headless, closes the log and draws its figures beside it. Returns the summary
+    /// and the figures' files (index.html last).
+    pub fn fly(mut self) -> Result<(Summary, Vec<PathBuf>), Box<dyn std::error::Error>> {
         let summary = crate::sim::scenario::run(&self.scenario, &self.params, Some(&mut self.log))?;
         self.log.finish()?;
-        Ok(summary)
+        let page = crate::figures::Page {
+            title: format!("Scenario {}", self.scenario.name),
+            description: self.scenario.description.clone(),
+            summary: summary.render(),
+        };
+        let dir = self.csv.parent().unwrap_or(Path::new("."));
+        let figures = crate::figures::write_dir(dir, &page)?;
+        Ok((summary, figures))
     }
 }
 

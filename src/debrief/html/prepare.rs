@@ -262,14 +262,8 @@ impl Bounds {
 
     /// Widened on one axis so that a metre is as long across as up on a `px` plotting area.
     pub(super) fn equal_aspect(self, px: (u32, u32)) -> Bounds {
-        let (pw, ph) = (f64::from(px.0.max(1)), f64::from(px.1.max(1)));
-        let scale = ((self.x1 - self.x0) / pw).max((self.y1 - self.y0) / ph);
-        let (cx, cy) = ((self.x0 + self.x1) / 2.0, (self.y0 + self.y1) / 2.0);
-        Bounds {
-            x0: cx - scale * pw / 2.0,
-            x1: cx + scale * pw / 2.0,
-            y0: cy - scale * ph / 2.0,
-            y1: cy + scale * ph / 2.0,
-        }
+        let ((x0, x1), (y0, y1)) =
+            crate::svg_style::equal_aspect((self.x0, self.x1), (self.y0, self.y1), px);
+        Bounds { x0, x1, y0, y1 }
     }
 }
