@@ -185,6 +185,176 @@ impl Shipped {
     }
 }
 
+impl Shipped {
+    /// The shipped files of this kind: (name, description from the file's `description`).
+    pub fn listed(self) -> Vec<(&'static str, String)> {
+        self.names()
+            .into_iter()
+            .map(|name| {
+                let text = read(&self.builtin_path(name)).unwrap_or_default();
+                (name, description(&text))
+            })
+            .collect()
+    }
+
+    /// The `builtin:` path of the shipped file `name`.
+    fn builtin_path(self, name: &str) -> PathBuf {
+        PathBuf::from(format!("{PREFIX}{}/{name}.toml", self.dir()))
+    }
+
+    /// The keys of this kind's files whose strings name other files, relative to the file.
+    fn include_keys(self) -> &'static [&'static str] {
+        match self {
+            Shipped::Scenario => &["params"],
+            Shipped::Training => &[],
+        }
+    }
+}
+
+/// A file's top-level `description`, or "" when it has none.
+fn description(text: &str) -> String {
+    toml::from_str::<toml::Table>(text)
+        .ok()
+        .and_then(|t| t.get("description")?.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// What `scenario --list` prints and `--help` ends with: the shipped scenarios and training
+/// tasks with their descriptions, the built-in parameter files, and how to copy one.
+pub fn listing() -> String {
+    let mut out = String::new();
+    let section = |out: &mut String, heading: &str, kind: Shipped| {
+        out.push_str(heading);
+        out.push('\n');
+        for (name, description) in kind.listed() {
+            out.push_str(&format!("  {name:<22}{description}\n"));
+        }
+    };
+    section(
+        &mut out,
+        "Shipped scenarios (`scenario NAME`; a copy to edit: `scenario --print NAME > mine.toml`):",
+        Shipped::Scenario,
+    );
+    section(
+        &mut out,
+        &format!(
+            "Shipped training tasks (`run --training NAME`; a copy to edit: \
+             `scenario --print {PREFIX}{TRAINING_DIR}/NAME.toml > mine.toml`):"
+        ),
+        Shipped::Training,
+    );
+    out.push_str("Built-in parameter files (a copy to edit: `scenario --print builtin:PATH`):\n");
+    for name in names().into_iter().filter(|n| kind_of(n).is_none()) {
+        out.push_str(&format!("  {PREFIX}{name}\n"));
+    }
+    out
+}
+
+/// The kind of the built-in file at repository path `key`, if it is a scenario or a task.
+fn kind_of(key: &str) -> Option<Shipped> {
+    [Shipped::Scenario, Shipped::Training]
+        .into_iter()
+        .find(|k| {
+            key.strip_prefix(k.dir())
+                .is_some_and(|r| r.starts_with('/'))
+        })
+}
+
+/// The top-level include key's strings in `text` with their byte spans (quotes included).
+#[derive(serde::Deserialize)]
+struct Includes {
+    #[serde(default)]
+    params: Vec<toml::Spanned<String>>,
+}
+
+/// `scenario --print NAME`: a shipped scenario by name, or any built-in file by its `builtin:`
+/// path, as text that runs when saved anywhere: its relative includes (a scenario's `params`)
+/// rewritten to the `builtin:` paths they name, with a comment at the top saying so.
+pub fn printable(name: &str) -> Result<String, String> {
+    let path = if is_builtin(Path::new(name)) {
+        PathBuf::from(name)
+    } else if Shipped::Scenario.names().contains(&name) {
+        Shipped::Scenario.builtin_path(name)
+    } else {
+        return Err(format!(
+            "{name}: not a shipped scenario ({}) nor a built-in file's path ({})",
+            Shipped::Scenario.names().join(", "),
+            names()
+                .iter()
+                .map(|n| format!("{PREFIX}{n}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    };
+    let text = read(&path).map_err(|e| e.to_string())?;
+    let key = builtin_key(&path).unwrap_or_default();
+    let display = format!("{PREFIX}{key}");
+    let keys = kind_of(&key).map_or(&[][..], |k| k.include_keys());
+    let mut rewrites: Vec<(std::ops::Range<usize>, String, String)> = Vec::new();
+    if keys.contains(&"params") {
+        let includes: Includes = toml::from_str(&text).map_err(|e| format!("{display}: {e}"))?;
+        for p in includes.params {
+            let relative = Path::new(p.get_ref());
+            if !is_builtin(relative) && !relative.is_absolute() {
+                let target = resolve(&path, relative);
+                rewrites.push((p.span(), p.get_ref().clone(), target.display().to_string()));
+            }
+        }
+    }
+    let mut header =
+        format!("# Printed by `firedrone-sitl scenario --print {name}`: the built-in {display}");
+    if rewrites.is_empty() {
+        header.push_str(".\n");
+    } else {
+        let was: Vec<String> = rewrites.iter().map(|r| format!("\"{}\"", r.1)).collect();
+        header.push_str(&format!(
+            ",\n# with its parameter files named by their built-in paths (the shipped file says {},\n\
+             # relative to itself), so that this copy runs from any folder.\n",
+            was.join(", ")
+        ));
+    }
+    let mut body = text.into_owned();
+    for (span, _, target) in rewrites.iter().rev() {
+        body.replace_range(span.clone(), &format!("\"{target}\""));
+    }
+    Ok(header + &body)
+}
+
+/// `relative`, a file that `including` names (a scenario's parameter file), resolved beside it
+/// and checked to exist. A missing one is refused naming what it was taken for and, when a
+/// shipped file has that file name, its `builtin:` path (a shipped scenario copied elsewhere
+/// still says `../firedrone.toml`).
+pub fn include(including: &Path, relative: &Path) -> Result<PathBuf, String> {
+    let resolved = resolve(including, relative);
+    if is_builtin(&resolved) {
+        return match read(&resolved) {
+            Ok(_) => Ok(resolved),
+            Err(e) => Err(format!("\"{}\": {e}", relative.display())),
+        };
+    }
+    if resolved.is_file() {
+        return Ok(resolved);
+    }
+    let mut message = format!(
+        "\"{}\": no such file (looked for {})",
+        relative.display(),
+        resolved.display()
+    );
+    let same_name: Vec<String> = names()
+        .into_iter()
+        .filter(|n| Path::new(n).file_name() == relative.file_name())
+        .map(|n| format!("\"{PREFIX}{n}\""))
+        .collect();
+    if !same_name.is_empty() {
+        message.push_str(&format!(
+            "; the shipped file of that name is {}: write that to use the built-in copy \
+             (`firedrone-sitl scenario --print` prints a shipped scenario with its paths so)",
+            same_name.join(" or ")
+        ));
+    }
+    Err(message)
+}
+
 /// The shipped scenarios' names (`paper`, …).
 pub fn scenario_names() -> Vec<&'static str> {
     Shipped::Scenario.names()
@@ -233,5 +403,103 @@ mod tests {
             "nope: no such file, and no shipped training task of that name \
              (shipped: paper, paper-windy-gps-loss)"
         );
+    }
+
+    #[test]
+    fn a_copied_scenarios_missing_include_names_the_shipped_file_of_that_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let copy = dir.path().join("mine.toml");
+        let relative = Path::new("../firedrone.toml");
+        let looked = dir.path().join("../firedrone.toml");
+        assert_eq!(
+            include(&copy, relative).unwrap_err(),
+            format!(
+                "\"../firedrone.toml\": no such file (looked for {}); the shipped file of that \
+                 name is \"builtin:params/firedrone.toml\": write that to use the built-in copy \
+                 (`firedrone-sitl scenario --print` prints a shipped scenario with its paths so)",
+                looked.display()
+            )
+        );
+        let other = include(&copy, Path::new("mine-params.toml")).unwrap_err();
+        assert_eq!(
+            other,
+            format!(
+                "\"mine-params.toml\": no such file (looked for {})",
+                dir.path().join("mine-params.toml").display()
+            )
+        );
+        // Beside it, it is found; from a built-in scenario, the built-in base.
+        std::fs::write(dir.path().join("mine-params.toml"), "").unwrap();
+        assert_eq!(
+            include(&copy, Path::new("mine-params.toml")).unwrap(),
+            dir.path().join("mine-params.toml")
+        );
+        let shipped = Shipped::Scenario.builtin_path("paper");
+        assert_eq!(
+            include(&shipped, relative).unwrap(),
+            PathBuf::from(DEFAULT_PARAMS)
+        );
+        assert_eq!(
+            include(&shipped, Path::new("../nope.toml")).unwrap_err(),
+            format!(
+                "\"../nope.toml\": {}",
+                read(Path::new("builtin:params/nope.toml")).unwrap_err()
+            )
+        );
+    }
+
+    #[test]
+    fn a_printed_scenario_names_its_includes_by_their_builtin_paths() {
+        let text = printable("paper").unwrap();
+        let shipped = read(&Shipped::Scenario.builtin_path("paper")).unwrap();
+        assert!(text.starts_with(
+            "# Printed by `firedrone-sitl scenario --print paper`: the built-in \
+             builtin:params/scenarios/paper.toml,\n"
+        ));
+        assert!(
+            text.contains(
+                "\nparams = [\"builtin:params/firedrone.toml\", \"builtin:params/paper-exact.toml\"]\n"
+            ),
+            "{text}"
+        );
+        // Only the includes changed: the rest is the shipped file, byte for byte.
+        let body = text.split_once("\n# The paper").unwrap().1;
+        let restored = body.replace(
+            "[\"builtin:params/firedrone.toml\", \"builtin:params/paper-exact.toml\"]",
+            "[\"../firedrone.toml\", \"../paper-exact.toml\"]",
+        );
+        assert_eq!(format!("\n# The paper{restored}"), format!("\n{shipped}"));
+        // A parameter file has no includes: printed as it is under one line.
+        let base = printable(DEFAULT_PARAMS).unwrap();
+        let (first, rest) = base.split_once('\n').unwrap();
+        assert_eq!(
+            first,
+            "# Printed by `firedrone-sitl scenario --print builtin:params/firedrone.toml`: \
+             the built-in builtin:params/firedrone.toml."
+        );
+        assert_eq!(rest, read(Path::new(DEFAULT_PARAMS)).unwrap());
+        let nope = printable("nope").unwrap_err();
+        assert!(
+            nope.starts_with("nope: not a shipped scenario (paper, paper-wind) nor a built-in"),
+            "{nope}"
+        );
+        assert!(printable("builtin:params/nope.toml").is_err());
+    }
+
+    #[test]
+    fn the_listing_shows_every_shipped_file_with_its_description() {
+        let list = listing();
+        for name in scenario_names() {
+            let described = Shipped::Scenario.listed();
+            let (_, description) = described.iter().find(|d| d.0 == name).unwrap();
+            assert!(!description.is_empty(), "{name} has a description");
+            assert!(
+                list.contains(&format!("  {name:<22}{description}\n")),
+                "{list}"
+            );
+        }
+        assert!(list.contains("  paper-windy-gps-loss  The paper's window shot in a 6 m/s"));
+        assert!(list.contains("  builtin:params/paper-exact.toml\n"));
+        assert!(!list.contains("  builtin:params/scenarios/"), "{list}");
     }
 }

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use firedrone_sitl::builtin;
 use firedrone_sitl::link::{self, Endpoint, Speedup};
 use firedrone_sitl::startup::{self, ScenarioFlight, SweepArgs, VehicleArgs};
 
@@ -15,7 +16,8 @@ use firedrone_sitl::startup::{self, ScenarioFlight, SweepArgs, VehicleArgs};
     name = "firedrone-sitl",
     version,
     about = "Simulated autopilot for the firefighting quadrotor",
-    args_conflicts_with_subcommands = true
+    args_conflicts_with_subcommands = true,
+    after_help = firedrone_sitl::builtin::listing()
 )]
 struct Cli {
     #[command(subcommand)]
@@ -93,16 +95,25 @@ enum Command {
     Run(RunArgs),
     /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv, its
     /// figures (the paper's Figures 6–8 and an overview, SVG) and DIR/index.html showing them.
+    #[command(after_help = firedrone_sitl::builtin::listing())]
     Scenario {
         /// A shipped scenario by name (`paper`) or a scenario file (TOML).
-        #[arg(value_name = "NAME|FILE")]
-        scenario: String,
+        #[arg(value_name = "NAME|FILE", required_unless_present_any = ["list", "print"])]
+        scenario: Option<String>,
         /// Output folder (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
         /// Extra parameter overlays applied after the scenario's own (repeatable).
         #[arg(long = "params")]
         params: Vec<PathBuf>,
+        /// List the shipped scenarios and training tasks with their descriptions, and the
+        /// built-in parameter files.
+        #[arg(long, conflicts_with_all = ["scenario", "print"])]
+        list: bool,
+        /// Print a shipped scenario (or any built-in file, by its builtin: path) in a form that
+        /// runs when saved anywhere: `scenario --print paper > mine.toml`.
+        #[arg(long, value_name = "NAME|builtin:PATH", conflicts_with = "scenario")]
+        print: Option<String>,
     },
     /// Fly a scenario many times headless with parameters drawn at random, on every core;
     /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg and impacts.svg.
@@ -123,8 +134,12 @@ enum Command {
         #[arg(value_name = "DIR")]
         dir: PathBuf,
     },
-    /// Validate parameter files (base first, then overlays) and print the resulting set.
+    /// Validate parameter files, laid in order over the base as `run` lays its --params (a
+    /// partial overlay checks alone), and print the resulting set with each value's file.
     CheckParams {
+        /// Base parameter file (default: the built-in one).
+        #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
+        base_params: PathBuf,
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -219,17 +234,25 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
+        Some(Command::Scenario { list: true, .. }) => print_text(Ok(builtin::listing())),
         Some(Command::Scenario {
-            scenario: name,
+            print: Some(name), ..
+        }) => print_text(builtin::printable(&name)),
+        Some(Command::Scenario {
+            scenario: Some(name),
             out,
             params,
+            ..
         }) => scenario(&name, &out, &params),
+        Some(Command::Scenario { scenario: None, .. }) => {
+            Err("scenario: name a scenario, or --list, or --print NAME".into())
+        }
         Some(Command::Sweep(cli)) => {
             let (args, out) = cli.split();
             sweep(&args, &out)
         }
         Some(Command::SweepMerge { dirs, out }) => sweep_merge(&dirs, &out),
-        Some(Command::CheckParams { files }) => check_params(&files),
+        Some(Command::CheckParams { base_params, files }) => check_params(&base_params, &files),
         Some(Command::Debrief { dir }) => debrief(&dir),
         Some(Command::Params {
             base_params,
@@ -255,6 +278,12 @@ fn main() -> ExitCode {
 
 /// A subcommand's outcome: its exit code, or the error to print (exit code 2).
 type Outcome = Result<ExitCode, Box<dyn std::error::Error>>;
+
+/// Text for stdout (`scenario --list`, `--print`).
+fn print_text(text: Result<String, String>) -> Outcome {
+    print!("{}", text?);
+    Ok(ExitCode::SUCCESS)
+}
 
 fn run_vehicle(args: VehicleArgs) -> Outcome {
     let plan = startup::plan(&args)?;
@@ -409,8 +438,8 @@ fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Outcome {
     Ok(ExitCode::SUCCESS)
 }
 
-fn check_params(files: &[PathBuf]) -> Outcome {
-    let set = startup::checked_params(files)?;
+fn check_params(base: &Path, files: &[PathBuf]) -> Outcome {
+    let set = startup::layered_params(base, files)?;
     for (def, value) in set.iter() {
         println!(
             "{:<36} {:>14} {:<8} {}",

@@ -35,6 +35,17 @@ fn span(d: &FlightData) -> (f64, f64) {
     if t1 > t0 { (t0, t1) } else { (t0, t0 + 1.0) }
 }
 
+impl Panel {
+    /// Two lines (the first two colours) from a pair of angles per row.
+    fn with_pair(self, t: &[f64], pairs: &[(f64, f64)], labels: [&str; 2]) -> Panel {
+        let of = |pick: fn(&(f64, f64)) -> f64| -> Vec<(f64, f64)> {
+            t.iter().zip(pairs).map(|(&t, a)| (t, pick(a))).collect()
+        };
+        self.with(Line::solid(labels[0], SERIES[0], of(|a| a.0)))
+            .with(Line::solid(labels[1], SERIES[1], of(|a| a.1)))
+    }
+}
+
 /// Figure 6: yaw (with its setpoint when the log has it), pitch and roll, a panel each.
 pub(super) fn euler(d: &FlightData) -> Result<String, String> {
     let panels: Vec<Panel> = EULER
@@ -71,16 +82,7 @@ pub(super) fn angles(d: &FlightData) -> Result<String, String> {
         "flight angles, °",
         ANGLE_SPAN,
     )
-    .with(Line::solid(
-        "flight-path γ",
-        SERIES[0],
-        t.iter().zip(&flight).map(|(&t, a)| (t, a.0)).collect(),
-    ))
-    .with(Line::solid(
-        "course χ",
-        SERIES[1],
-        t.iter().zip(&flight).map(|(&t, a)| (t, a.1)).collect(),
-    ));
+    .with_pair(t, &flight, ["flight-path γ", "course χ"]);
     let mut aero = Panel::new(
         format!("Aerodynamic angles (|V| > {MIN_SPEED_MPS} m/s)"),
         "aerodynamic angles, °",
@@ -91,17 +93,7 @@ pub(super) fn angles(d: &FlightData) -> Result<String, String> {
             let a: Vec<(f64, f64)> = (0..d.len())
                 .map(|i| aero_angles(u[i], v[i], w[i]))
                 .collect();
-            aero = aero
-                .with(Line::solid(
-                    "angle of attack α",
-                    SERIES[0],
-                    t.iter().zip(&a).map(|(&t, a)| (t, a.0)).collect(),
-                ))
-                .with(Line::solid(
-                    "sideslip β",
-                    SERIES[1],
-                    t.iter().zip(&a).map(|(&t, a)| (t, a.1)).collect(),
-                ));
+            aero = aero.with_pair(t, &a, ["angle of attack α", "sideslip β"]);
         }
         None => {
             aero.empty_note = Some("no body velocity columns (u_mps, v_mps, w_mps)".into());

@@ -103,6 +103,14 @@ pub fn checked_params<P: AsRef<Path>>(files: &[P]) -> Result<ParamSet, ParamErro
     Ok(set)
 }
 
+/// `check-params FILE…`: `files` laid over `base` (the built-in set unless `--base-params`),
+/// as `run` lays its `--params`, so a partial overlay checks alone; checked as a vehicle.
+pub fn layered_params(base: &Path, files: &[PathBuf]) -> Result<ParamSet, ParamError> {
+    let mut all = vec![base.to_path_buf()];
+    all.extend(files.iter().cloned());
+    checked_params(&all)
+}
+
 /// `params`: the table of the set that `base` and `overlays` make; as Markdown, in the base
 /// file's sections with its comments.
 pub fn params_table(
@@ -110,9 +118,7 @@ pub fn params_table(
     overlays: &[PathBuf],
     markdown: bool,
 ) -> Result<String, ParamError> {
-    let mut files = vec![base.to_path_buf()];
-    files.extend(overlays.iter().cloned());
-    let set = checked_params(&files)?;
+    let set = layered_params(base, overlays)?;
     Ok(if markdown {
         let text = crate::builtin::read(base).unwrap_or_default();
         crate::params::markdown_table(&set, &text)
@@ -170,6 +176,15 @@ mod tests {
                 .to_string(),
             bad
         );
+        // A partial overlay checks alone, over the built-in base: its value from it, the rest
+        // from the base.
+        let wind = dir.path().join("wind.toml");
+        std::fs::write(&wind, "[wind]\nspeed_mps = 3.5\n").unwrap();
+        assert!(ParamSet::load(std::slice::from_ref(&wind)).is_err());
+        let set = layered_params(&base, std::slice::from_ref(&wind)).unwrap();
+        assert_eq!(set.get(crate::params::Key::WIND_SPEED_MPS), 3.5);
+        assert_eq!(set.origin(crate::params::Key::WIND_SPEED_MPS), wind);
+        assert_eq!(set.origin(crate::params::Key::AIRFRAME_MASS_KG), base);
         let text = params_table(&base, &[], false).unwrap();
         assert!(
             text.starts_with("NAME") && text.contains("SIM_SPEEDUP"),

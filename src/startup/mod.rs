@@ -14,7 +14,9 @@ pub mod commands;
 pub mod exposure;
 pub mod vehicle;
 
-pub use commands::{ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep};
+pub use commands::{
+    ScenarioFlight, SweepArgs, checked_params, layered_params, params_table, plan_sweep,
+};
 pub use exposure::Exposure;
 pub use vehicle::{
     DEFAULT_HOME, Home, Prepared, StateDir, VehicleArgs, VehiclePlan, plan, prepare, record_dir,

@@ -223,7 +223,9 @@ impl Scenario {
         facade_of(self.target?, self.launch_point?, self.window?)
     }
 
-    /// Reads and checks a scenario file. Parameter paths are made relative to its folder.
+    /// Reads and checks a scenario file. Parameter paths are made relative to its folder, and
+    /// each must exist (a missing one is named with the `builtin:` path of a shipped file of
+    /// that name).
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = crate::builtin::read(path).map_err(|source| ScenarioError::Io {
             file: path.into(),
@@ -234,12 +236,13 @@ impl Scenario {
             message,
         };
         let mut s: Scenario = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        // The file's own words first: an error in them is the file's, whatever it includes.
+        s.check().map_err(invalid)?;
         s.params = s
             .params
             .iter()
-            .map(|p| crate::builtin::resolve(path, p))
-            .collect();
-        s.check().map_err(invalid)?;
+            .map(|p| crate::builtin::include(path, p).map_err(|e| invalid(format!("params: {e}"))))
+            .collect::<Result<_, _>>()?;
         Ok(s)
     }
 
