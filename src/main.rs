@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use firedrone_sitl::builtin;
 use firedrone_sitl::link::{self, Endpoint, Speedup};
 use firedrone_sitl::startup::{
     self, FramesArgs, PhysicsArgs, ScenarioFlight, SweepArgs, VehicleArgs,
@@ -17,7 +18,8 @@ use firedrone_sitl::startup::{
     name = "firedrone-sitl",
     version,
     about = "Simulated autopilot for the firefighting quadrotor",
-    args_conflicts_with_subcommands = true
+    args_conflicts_with_subcommands = true,
+    after_help = firedrone_sitl::builtin::listing()
 )]
 struct Cli {
     #[command(subcommand)]
@@ -111,11 +113,13 @@ enum Command {
     /// --model JSON:127.0.0.1`): the paper's dynamics, our wind, the launcher on SERVO9/10,
     /// shots scored against the scenario's window. Lockstep: one reply per servo packet.
     Physics(PhysicsCli),
-    /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv.
+    /// Fly a scenario headless, as fast as the machine allows; write DIR/flight.csv, its
+    /// figures (the paper's Figures 6–8 and an overview, SVG) and DIR/index.html showing them.
+    #[command(after_help = firedrone_sitl::builtin::listing())]
     Scenario {
         /// A shipped scenario by name (`paper`) or a scenario file (TOML).
-        #[arg(value_name = "NAME|FILE")]
-        scenario: String,
+        #[arg(value_name = "NAME|FILE", required_unless_present_any = ["list", "print"])]
+        scenario: Option<String>,
         /// Output folder (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -129,6 +133,14 @@ enum Command {
         /// Periodic frames per simulated second with --frames.
         #[arg(long, value_name = "F", default_value_t = startup::DEFAULT_FRAMES_FPS, requires = "frames")]
         frames_fps: f64,
+        /// List the shipped scenarios and training tasks with their descriptions, and the
+        /// built-in parameter files.
+        #[arg(long, conflicts_with_all = ["scenario", "print"])]
+        list: bool,
+        /// Print a shipped scenario (or any built-in file, by its builtin: path) in a form that
+        /// runs when saved anywhere: `scenario --print paper > mine.toml`.
+        #[arg(long, value_name = "NAME|builtin:PATH", conflicts_with = "scenario")]
+        print: Option<String>,
     },
     /// Fly a scenario many times headless with parameters drawn at random, on every core;
     /// write DIR/runs.csv, summary.json, sweep.json, hit_rate.svg (when something is varied)
@@ -150,8 +162,12 @@ enum Command {
         #[arg(value_name = "DIR")]
         dir: PathBuf,
     },
-    /// Validate parameter files (base first, then overlays) and print the resulting set.
+    /// Validate parameter files, laid in order over the base as `run` lays its --params (a
+    /// partial overlay checks alone), and print the resulting set with each value's file.
     CheckParams {
+        /// Base parameter file (default: the built-in one).
+        #[arg(long = "base-params", default_value = firedrone_sitl::builtin::DEFAULT_PARAMS)]
+        base_params: PathBuf,
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
@@ -299,12 +315,17 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let result = match cli.command {
+        Some(Command::Scenario { list: true, .. }) => print_text(Ok(builtin::listing())),
         Some(Command::Scenario {
-            scenario: name,
+            print: Some(name), ..
+        }) => print_text(builtin::printable(&name)),
+        Some(Command::Scenario {
+            scenario: Some(name),
             out,
             params,
             frames,
             frames_fps,
+            ..
         }) => {
             let frames = frames.map(|dir| FramesArgs {
                 dir,
@@ -312,12 +333,15 @@ fn main() -> ExitCode {
             });
             scenario(&name, &out, &params, frames.as_ref())
         }
+        Some(Command::Scenario { scenario: None, .. }) => {
+            Err("scenario: name a scenario, or --list, or --print NAME".into())
+        }
         Some(Command::Sweep(cli)) => {
             let (args, out) = cli.split();
             sweep(&args, &out)
         }
         Some(Command::SweepMerge { dirs, out }) => sweep_merge(&dirs, &out),
-        Some(Command::CheckParams { files }) => check_params(&files),
+        Some(Command::CheckParams { base_params, files }) => check_params(&base_params, &files),
         Some(Command::Debrief { dir }) => debrief(&dir),
         Some(Command::Params {
             base_params,
@@ -344,6 +368,12 @@ fn main() -> ExitCode {
 
 /// A subcommand's outcome: its exit code, or the error to print (exit code 2).
 type Outcome = Result<ExitCode, Box<dyn std::error::Error>>;
+
+/// Text for stdout (`scenario --list`, `--print`).
+fn print_text(text: Result<String, String>) -> Outcome {
+    print!("{}", text?);
+    Ok(ExitCode::SUCCESS)
+}
 
 fn run_vehicle(args: VehicleArgs) -> Outcome {
     let plan = startup::plan(&args)?;
@@ -473,7 +503,8 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf], frames: Option<&FramesArg
     let flight = ScenarioFlight::prepare(name, out, extra, frames)?;
     let csv = flight.csv.clone();
     let started = std::time::Instant::now();
-    let (summary, filmed) = flight.fly()?;
+    let flown = flight.fly()?;
+    let summary = flown.summary;
     let wall = started.elapsed();
     print!("{}", summary.render());
     println!(
@@ -482,12 +513,15 @@ fn scenario(name: &str, out: &Path, extra: &[PathBuf], frames: Option<&FramesArg
         build_kind(),
         csv.display()
     );
-    if let (Some(folder), Some(args)) = (filmed, frames) {
+    if let (Some(folder), Some(args)) = (flown.frames, frames) {
         println!(
             "  frames                  {} PNG in {}",
             folder.written,
             args.dir.display()
         );
+    }
+    if let Some(index) = flown.figures.last() {
+        println!("  figures                 {}", index.display());
     }
     // A scenario that did not complete is not an error, but not a success either.
     Ok(if summary.completed {
@@ -572,8 +606,8 @@ fn sweep_merge(dirs: &[PathBuf], out: &Path) -> Outcome {
     Ok(ExitCode::SUCCESS)
 }
 
-fn check_params(files: &[PathBuf]) -> Outcome {
-    let set = startup::checked_params(files)?;
+fn check_params(base: &Path, files: &[PathBuf]) -> Outcome {
+    let set = startup::layered_params(base, files)?;
     for (def, value) in set.iter() {
         println!(
             "{:<36} {:>14} {:<8} {}",

@@ -12,8 +12,16 @@ use crate::sim::FlightLog;
 use crate::sim::scenario::{Filming, Scenario, Summary, run_filmed};
 use crate::sweep;
 
+/// A scenario flown: its summary, the frames' folder (with `--frames`) and the figures' files
+/// (index.html last).
+pub struct Flown {
+    pub summary: Summary,
+    pub frames: Option<FrameFolder>,
+    pub figures: Vec<PathBuf>,
+}
+
 /// `scenario NAME --out DIR [--frames DIR]`: ready to fly, DIR/flight.csv open with its header
-/// written, the frames' folder made.
+/// written, the frames' folder made; the figures and index.html follow it into DIR.
 pub struct ScenarioFlight {
     scenario: Scenario,
     params: ParamSet,
@@ -57,7 +65,7 @@ impl ScenarioFlight {
         };
         std::fs::create_dir_all(out)
             .map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-        let csv = out.join("flight.csv");
+        let csv = out.join(crate::figures::CSV);
         let writer = BufWriter::new(
             File::create(&csv).map_err(|e| format!("{}: cannot create: {e}", csv.display()))?,
         );
@@ -70,12 +78,23 @@ impl ScenarioFlight {
         })
     }
 
-    /// Flies it headless (filming it if asked) and closes the log; returns the frames' folder.
-    pub fn fly(mut self) -> Result<(Summary, Option<FrameFolder>), Box<dyn std::error::Error>> {
+    /// Flies it headless (filming it if asked), closes the log and draws its figures beside it.
+    pub fn fly(mut self) -> Result<Flown, Box<dyn std::error::Error>> {
         let camera = self.frames.as_mut().map(|f| f as &mut dyn Filming);
         let summary = run_filmed(&self.scenario, &self.params, Some(&mut self.log), camera)?;
         self.log.finish()?;
-        Ok((summary, self.frames))
+        let page = crate::figures::Page {
+            title: format!("Scenario {}", self.scenario.name),
+            description: self.scenario.description.clone(),
+            summary: summary.render(),
+        };
+        let dir = self.csv.parent().unwrap_or(Path::new("."));
+        let figures = crate::figures::write_dir(dir, &page)?;
+        Ok(Flown {
+            summary,
+            frames: self.frames,
+            figures,
+        })
     }
 }
 
@@ -138,6 +157,14 @@ pub fn checked_params<P: AsRef<Path>>(files: &[P]) -> Result<ParamSet, ParamErro
     Ok(set)
 }
 
+/// `check-params FILE…`: `files` laid over `base` (the built-in set unless `--base-params`),
+/// as `run` lays its `--params`, so a partial overlay checks alone; checked as a vehicle.
+pub fn layered_params(base: &Path, files: &[PathBuf]) -> Result<ParamSet, ParamError> {
+    let mut all = vec![base.to_path_buf()];
+    all.extend(files.iter().cloned());
+    checked_params(&all)
+}
+
 /// `params`: the table of the set that `base` and `overlays` make; as Markdown, in the base
 /// file's sections with its comments.
 pub fn params_table(
@@ -145,9 +172,7 @@ pub fn params_table(
     overlays: &[PathBuf],
     markdown: bool,
 ) -> Result<String, ParamError> {
-    let mut files = vec![base.to_path_buf()];
-    files.extend(overlays.iter().cloned());
-    let set = checked_params(&files)?;
+    let set = layered_params(base, overlays)?;
     Ok(if markdown {
         let text = crate::builtin::read(base).unwrap_or_default();
         crate::params::markdown_table(&set, &text)
@@ -229,6 +254,15 @@ mod tests {
                 .to_string(),
             bad
         );
+        // A partial overlay checks alone, over the built-in base: its value from it, the rest
+        // from the base.
+        let wind = dir.path().join("wind.toml");
+        std::fs::write(&wind, "[wind]\nspeed_mps = 3.5\n").unwrap();
+        assert!(ParamSet::load(std::slice::from_ref(&wind)).is_err());
+        let set = layered_params(&base, std::slice::from_ref(&wind)).unwrap();
+        assert_eq!(set.get(crate::params::Key::WIND_SPEED_MPS), 3.5);
+        assert_eq!(set.origin(crate::params::Key::WIND_SPEED_MPS), wind);
+        assert_eq!(set.origin(crate::params::Key::AIRFRAME_MASS_KG), base);
         let text = params_table(&base, &[], false).unwrap();
         assert!(
             text.starts_with("NAME") && text.contains("SIM_SPEEDUP"),

@@ -24,7 +24,8 @@ pub mod vehicle;
 
 pub use banner::{StartFacts, banner};
 pub use commands::{
-    FramesArgs, ScenarioFlight, SweepArgs, checked_params, params_table, plan_sweep,
+    Flown, FramesArgs, ScenarioFlight, SweepArgs, checked_params, layered_params, params_table,
+    plan_sweep,
 };
 pub use exposure::Exposure;
 pub use frames::{DEFAULT_FRAMES_FPS, FrameFolder};
