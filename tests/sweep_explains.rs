@@ -234,6 +234,21 @@ fn run_i_flies_one_row_again_byte_for_byte() {
         (rows as f64 - sim_s * 100.0).abs() <= 2.0,
         "{rows} log rows for {sim_s} s"
     );
+    // Its figures, drawn from that log, and the page showing them.
+    for figure in [
+        "fig6_euler.svg",
+        "fig7_angles.svg",
+        "fig8_trajectory.svg",
+        "overview.svg",
+    ] {
+        let svg = std::fs::read_to_string(one.join(figure)).unwrap();
+        assert!(
+            svg.contains("<polyline") || svg.contains("<path"),
+            "{figure}"
+        );
+    }
+    let index = std::fs::read_to_string(one.join("index.html")).unwrap();
+    assert!(index.contains("Sweep run 1"), "{index}");
     // Out of the sweep's runs: refused.
     let out = bin()
         .arg("sweep")

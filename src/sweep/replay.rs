@@ -1,7 +1,8 @@
 //! `sweep … --run I --out DIR`: one run of a sweep flown again alone, to look at it closely.
 //! Run I's draws and seed come from (seed, I) alone, so it flies as it did in the sweep:
 //! DIR/run.csv (the sweep's header and row I, the same bytes as that line of its runs.csv)
-//! and DIR/flight.csv (its flight log, as `scenario` writes one).
+//! DIR/flight.csv (its flight log, as `scenario` writes one), and its figures and index.html
+//! (as `scenario` draws them).
 
 use std::fs::File;
 use std::io::BufWriter;
@@ -21,9 +22,13 @@ pub fn replay(prepared: &Prepared, run: u64, dir: &Path) -> Result<Row, String> 
     let mut log = FlightLog::new(BufWriter::new(file)).map_err(cannot)?;
     let row = prepared.fly_logged(run, Some(&mut log));
     log.finish().map_err(cannot)?;
-    write_atomic(
-        &dir.join("run.csv"),
-        &write_csv(&prepared.names(), std::slice::from_ref(&row)),
-    )?;
+    let run_csv = write_csv(&prepared.names(), std::slice::from_ref(&row));
+    write_atomic(&dir.join("run.csv"), &run_csv)?;
+    let page = crate::figures::Page {
+        title: format!("Sweep run {run}"),
+        description: "One run of a sweep, flown again alone (run.csv is its row).".into(),
+        summary: run_csv,
+    };
+    crate::figures::write_dir(dir, &page)?;
     Ok(row)
 }
