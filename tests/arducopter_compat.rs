@@ -69,7 +69,7 @@ fn the_ack_comes_before_the_requested_message() {
 fn the_ack_comes_before_the_reason_for_a_refusal() {
     let mut g = Gcs::new();
     g.run(0.2);
-    // Take-off while disarmed, an unknown mode, a message the vehicle cannot send.
+    // Take-off while disarmed, an unknown mode: refusals a person caused keep their reasons.
     for (command, p) in [
         (
             MavCmd::MAV_CMD_NAV_TAKEOFF,
@@ -78,10 +78,6 @@ fn the_ack_comes_before_the_reason_for_a_refusal() {
         (
             MavCmd::MAV_CMD_DO_SET_MODE,
             [1.0, 99.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ),
-        (
-            MavCmd::MAV_CMD_REQUEST_MESSAGE,
-            [9999.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         ),
     ] {
         let msgs = replies_to(&mut g, command, p);
@@ -110,6 +106,91 @@ fn the_ack_comes_before_the_reason_for_a_refusal() {
             .iter()
             .any(|t| t.contains("unknown mode 77"))
     );
+}
+
+/// STATUSTEXTs of severity WARNING or worse (EMERGENCY 0 … WARNING 4), as "severity: text".
+fn warnings(msgs: &[MavMessage]) -> Vec<String> {
+    msgs.iter()
+        .filter_map(|m| match m {
+            MavMessage::STATUSTEXT(s) if s.severity as u8 <= MavSeverity::MAV_SEVERITY_WARNING as u8 => {
+                let text = s.text.iter().take_while(|&&b| b != 0).map(|&b| b as char);
+                Some(format!("{:?}: {}", s.severity, text.collect::<String>()))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn qgroundcontrols_first_minute_brings_no_warning() {
+    let mut g = Gcs::new();
+    g.run(0.5);
+    g.take();
+    // The probes QGroundControl sends on every connect for messages this vehicle does not have
+    // (COMPONENT_INFORMATION 395, COMPONENT_METADATA 397, CAMERA_INFORMATION 259 from the
+    // autopilot, and an unknown id): ArduCopter's COMMAND_ACK FAILED, and no text.
+    for id in [395.0, 397.0, 259.0, 9999.0] {
+        let msgs = replies_to(
+            &mut g,
+            MavCmd::MAV_CMD_REQUEST_MESSAGE,
+            [id, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        let MavMessage::COMMAND_ACK(ack) = &msgs[0] else {
+            panic!("REQUEST_MESSAGE {id}: first reply {:?}", msgs[0]);
+        };
+        assert_eq!(ack.result, MavResult::MAV_RESULT_FAILED, "REQUEST_MESSAGE {id}");
+        assert!(Gcs::status_texts(&msgs).is_empty(), "REQUEST_MESSAGE {id}: {msgs:?}");
+        let msgs = replies_to(
+            &mut g,
+            MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+            [id, 1e6, 0.0, 0.0, 0.0, 0.0, 0.0],
+        );
+        let MavMessage::COMMAND_ACK(ack) = &msgs[0] else {
+            panic!("SET_MESSAGE_INTERVAL {id}: first reply {:?}", msgs[0]);
+        };
+        assert_eq!(ack.result, MavResult::MAV_RESULT_FAILED, "SET_MESSAGE_INTERVAL {id}");
+        assert!(Gcs::status_texts(&msgs).is_empty(), "SET_MESSAGE_INTERVAL {id}");
+    }
+    // The rest of its connection: version, parameters, mission, stream groups; then a minute
+    // on the ground, idle.
+    let mut heard = Vec::new();
+    for (command, p1) in [
+        (MavCmd::MAV_CMD_REQUEST_MESSAGE, 148.0),
+        (MavCmd::MAV_CMD_REQUEST_PROTOCOL_VERSION, 1.0),
+        (MavCmd::MAV_CMD_REQUEST_MESSAGE, 242.0),
+    ] {
+        heard.extend(replies_to(&mut g, command, [p1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    }
+    g.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 0,
+    }));
+    g.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    }));
+    g.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: 4,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: MavDataStream::MAV_DATA_STREAM_ALL,
+        start_stop: 1,
+    }));
+    heard.extend(g.take());
+    g.run(60.0);
+    heard.extend(g.take());
+    let params = heard
+        .iter()
+        .filter(|m| matches!(m, MavMessage::PARAM_VALUE(_)))
+        .count();
+    assert_eq!(params, g.vehicle.param_count(), "the parameters were sent");
+    let heartbeats = heard
+        .iter()
+        .filter(|m| matches!(m, MavMessage::HEARTBEAT(_)))
+        .count();
+    assert!((59..=62).contains(&heartbeats), "{heartbeats} heartbeats in a minute");
+    assert_eq!(warnings(&heard), Vec::<String>::new());
 }
 
 #[test]

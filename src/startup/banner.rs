@@ -46,6 +46,8 @@ impl RestoredParam {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Site {
     None,
+    /// Neither `--scenario` nor `--training`: the paper's site, so a newcomer's shot is scored.
+    Default(String),
     /// `--scenario NAME`.
     Scenario(String),
     /// `--training NAME`: the task's own site.
@@ -184,6 +186,9 @@ fn home_text(home: &Home) -> String {
 fn site_text(site: &Site) -> String {
     match site {
         Site::None => "no building: shots are not scored (--scenario NAME scores them)".into(),
+        Site::Default(name) => format!(
+            "scenario {name}'s building (the default; --scenario NAME for another): shots are scored"
+        ),
         Site::Scenario(name) => format!("scenario {name}'s building: shots are scored"),
         Site::Training(name) => format!("training task {name}'s building: shots are scored"),
     }

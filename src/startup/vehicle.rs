@@ -404,7 +404,7 @@ pub fn prepare(
     let site = match (&task, &plan.scenario) {
         (Some(t), _) => Site::Training(t.name.clone()),
         (None, Some(name)) => Site::Scenario(name.clone()),
-        (None, None) => Site::None,
+        (None, None) => Site::Default(DEFAULT_SITE_SCENARIO.into()),
     };
     let recording = match dir {
         Some(dir) => {

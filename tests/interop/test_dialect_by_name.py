@@ -105,8 +105,9 @@ def test_pymavlink_fires_by_name(sitl, firedrone_dialect):
     assert s2.last_launch_usec > 0, s2
     # last_launch_usec is simulated time since boot: after the fire command was sent.
     assert before * 1000 - 1e6 <= s2.last_launch_usec <= before * 1000 + 5e6, (before, s2)
-    # No --scenario here: nothing to score against, so no impact and no window.
-    assert s2.through_window == 0 and math.isnan(s2.miss_distance), s2
+    # No --scenario: a plain run is at the paper's site, so the shot is scored; from 5 m
+    # above home, facing north, it meets the facade far from the window (38 m here).
+    assert s2.through_window == 0 and 10.0 < s2.miss_distance < 100.0, s2
 
     # Empty magazine: the next fire is refused by name too.
     result, texts = command(c, mavlink.MAV_CMD_DO_FIRE_ROCKET, 0)

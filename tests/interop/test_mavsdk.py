@@ -255,13 +255,14 @@ def test_mavsdk_fires_through_raw_command_long(sitl):
             assert await named_value_int(direct, "LNCH_ARM", lambda v: v == 0, 5) == 0
 
             # With the dialect loaded, MavlinkDirect decodes LAUNCHER_STATUS by name as well
-            # (NaN fields come out as JSON null: no --scenario, nothing scored).
+            # (a plain run is at the paper's site: from 5 m above home, facing north, the shot
+            # meets the facade far from the window).
             await bounded(direct.load_custom_xml(DIALECT_XML.read_text()), 5, "load_custom_xml")
             st = await wait_stream(direct.subscribe_message("LAUNCHER_STATUS"),
                                    lambda m: True, 5, "LAUNCHER_STATUS")
             st = json.loads(st.fields_json)
             assert (st["rounds_loaded"], st["armed"], st["through_window"]) == (0, 0, 0), st
-            assert st["last_launch_usec"] > 0 and st["miss_distance"] is None, st
+            assert st["last_launch_usec"] > 0 and 10.0 < st["miss_distance"] < 100.0, st
 
             ack = await raw_command(direct, FIRE, 0)
             assert ack["result"] == MAV_RESULT_DENIED, f"fired from an empty magazine: {ack}"

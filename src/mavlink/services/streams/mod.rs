@@ -85,8 +85,12 @@ impl StreamService {
         out: &mut Outbox,
     ) -> Result<MavResult, Refusal> {
         let id = finite(id, "Message id")? as u32;
-        let msg = telemetry::build(id, v, self.unix_epoch_us)
-            .ok_or_else(|| Refusal(format!("Request message: id {id} not available")))?;
+        // A message this vehicle does not have gets ArduCopter's answer, FAILED and no text:
+        // QGroundControl probes COMPONENT_INFORMATION and COMPONENT_METADATA on every connect,
+        // and a warning would turn its indicator red for nothing.
+        let Some(msg) = telemetry::build(id, v, self.unix_epoch_us) else {
+            return Ok(MavResult::MAV_RESULT_FAILED);
+        };
         out.send(link, msg);
         Ok(MavResult::MAV_RESULT_ACCEPTED)
     }
@@ -102,7 +106,8 @@ impl StreamService {
         let id = finite(id, "Message id")? as u32;
         let us = finite(interval_us, "Interval")?;
         if !self.can_send(id, v) {
-            return Err(Refusal(format!("Message interval: id {id} not available")));
+            // As for REQUEST_MESSAGE: ArduCopter's FAILED, silently.
+            return Ok(MavResult::MAV_RESULT_FAILED);
         }
         if us > MAX_INTERVAL_US {
             return Err(Refusal(format!(
