@@ -112,7 +112,9 @@ fn the_ack_comes_before_the_reason_for_a_refusal() {
 fn warnings(msgs: &[MavMessage]) -> Vec<String> {
     msgs.iter()
         .filter_map(|m| match m {
-            MavMessage::STATUSTEXT(s) if s.severity as u8 <= MavSeverity::MAV_SEVERITY_WARNING as u8 => {
+            MavMessage::STATUSTEXT(s)
+                if s.severity as u8 <= MavSeverity::MAV_SEVERITY_WARNING as u8 =>
+            {
                 let text = s.text.iter().take_while(|&&b| b != 0).map(|&b| b as char);
                 Some(format!("{:?}: {}", s.severity, text.collect::<String>()))
             }
@@ -138,8 +140,15 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
         let MavMessage::COMMAND_ACK(ack) = &msgs[0] else {
             panic!("REQUEST_MESSAGE {id}: first reply {:?}", msgs[0]);
         };
-        assert_eq!(ack.result, MavResult::MAV_RESULT_FAILED, "REQUEST_MESSAGE {id}");
-        assert!(Gcs::status_texts(&msgs).is_empty(), "REQUEST_MESSAGE {id}: {msgs:?}");
+        assert_eq!(
+            ack.result,
+            MavResult::MAV_RESULT_FAILED,
+            "REQUEST_MESSAGE {id}"
+        );
+        assert!(
+            Gcs::status_texts(&msgs).is_empty(),
+            "REQUEST_MESSAGE {id}: {msgs:?}"
+        );
         let msgs = replies_to(
             &mut g,
             MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
@@ -148,8 +157,15 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
         let MavMessage::COMMAND_ACK(ack) = &msgs[0] else {
             panic!("SET_MESSAGE_INTERVAL {id}: first reply {:?}", msgs[0]);
         };
-        assert_eq!(ack.result, MavResult::MAV_RESULT_FAILED, "SET_MESSAGE_INTERVAL {id}");
-        assert!(Gcs::status_texts(&msgs).is_empty(), "SET_MESSAGE_INTERVAL {id}");
+        assert_eq!(
+            ack.result,
+            MavResult::MAV_RESULT_FAILED,
+            "SET_MESSAGE_INTERVAL {id}"
+        );
+        assert!(
+            Gcs::status_texts(&msgs).is_empty(),
+            "SET_MESSAGE_INTERVAL {id}"
+        );
     }
     // The rest of its connection: version, parameters, mission, stream groups; then a minute
     // on the ground, idle.
@@ -159,17 +175,23 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
         (MavCmd::MAV_CMD_REQUEST_PROTOCOL_VERSION, 1.0),
         (MavCmd::MAV_CMD_REQUEST_MESSAGE, 242.0),
     ] {
-        heard.extend(replies_to(&mut g, command, [p1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        heard.extend(replies_to(
+            &mut g,
+            command,
+            [p1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
     }
     g.send(MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
         target_system: 1,
         target_component: 0,
     }));
-    g.send(MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
-        target_system: 1,
-        target_component: 1,
-        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-    }));
+    g.send(MavMessage::MISSION_REQUEST_LIST(
+        MISSION_REQUEST_LIST_DATA {
+            target_system: 1,
+            target_component: 1,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+        },
+    ));
     g.send(MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
         req_message_rate: 4,
         target_system: 1,
@@ -189,7 +211,10 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
         .iter()
         .filter(|m| matches!(m, MavMessage::HEARTBEAT(_)))
         .count();
-    assert!((59..=62).contains(&heartbeats), "{heartbeats} heartbeats in a minute");
+    assert!(
+        (59..=62).contains(&heartbeats),
+        "{heartbeats} heartbeats in a minute"
+    );
     assert_eq!(warnings(&heard), Vec::<String>::new());
 }
 
