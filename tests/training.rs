@@ -10,9 +10,11 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use common::gcs::Gcs;
+use firedrone_sitl::camera::{Renderer, Snapshot, is_fire_colour};
 use firedrone_sitl::debrief::Debrief;
 use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::record::{self, EndReason, Recorder, TlogClock};
+use firedrone_sitl::sim::camera_view;
 use firedrone_sitl::training::TrainingTask;
 
 const FIRE: u16 = 50000;
@@ -129,6 +131,17 @@ fn arm_launcher(g: &mut Gcs) -> u8 {
     g.command_id(ARM_LAUNCHER, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)
 }
 
+/// Take off, to the launch point, arm the launcher and fire: the camera's view as the round
+/// left (before the step that flies it).
+fn fire_by_the_book(g: &mut Gcs) -> Snapshot {
+    take_off(g, 32.0);
+    to_the_launch_point(g);
+    assert_eq!(arm_launcher(g), ACCEPTED);
+    g.run(1.0);
+    assert_eq!(fire(g), ACCEPTED);
+    camera_view::snapshot(&g.vehicle)
+}
+
 fn new_dir() -> (tempfile::TempDir, PathBuf) {
     let root = tempfile::tempdir().unwrap();
     let dir = root.path().join("session");
@@ -139,11 +152,7 @@ fn new_dir() -> (tempfile::TempDir, PathBuf) {
 fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
     let (_root, dir) = new_dir();
     let mut g = recorded(&dir, task("paper"));
-    take_off(&mut g, 32.0);
-    to_the_launch_point(&mut g);
-    assert_eq!(arm_launcher(&mut g), ACCEPTED);
-    g.run(1.0);
-    assert_eq!(fire(&mut g), ACCEPTED);
+    fire_by_the_book(&mut g);
     g.run(3.0);
     let d = land_and_finish(&mut g, &dir);
 
@@ -242,6 +251,70 @@ fn the_paper_task_flown_by_the_book_scores_100_with_its_shot_and_wind_event() {
     assert_eq!(modes, journal_modes, "the tlog and the journal agree");
     assert!((t.session.duration_s - d.session.duration_s).abs() < 1.0);
     assert!(alone.join("debrief.html").exists());
+}
+
+#[test]
+fn a_recorded_launch_keeps_its_frame_and_the_debrief_page_embeds_it() {
+    use base64::Engine as _;
+    let (_root, dir) = new_dir();
+    let mut g = recorded(&dir, task("paper"));
+    let at_launch = fire_by_the_book(&mut g);
+    g.run(0.5);
+    // Written at the launch, before the session ends.
+    let png = std::fs::read(dir.join("launch-1.png")).expect("launch-1.png written");
+    assert!(!dir.join("launch-2.png").exists());
+    let decoder = png::Decoder::new(std::io::Cursor::new(&png));
+    let mut reader = decoder.read_info().expect("a valid PNG");
+    let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut rgb).expect("its pixels decode");
+    assert_eq!((info.width, info.height), (640, 360));
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    // The window's centre, projected by the camera as it was at the launch, is on fire: most
+    // of a 9 × 9 patch around it (the HUD's reticle may cross it).
+    let camera = g.vehicle.config().camera;
+    let renderer = Renderer::new(&g.vehicle.site().unwrap(), camera).unwrap();
+    let centre = renderer
+        .pinhole(&at_launch)
+        .project(&g.vehicle.facade().unwrap().window_centre)
+        .expect("the window in view");
+    let pixel = |x: i64, y: i64| {
+        let i = 3 * (y as usize * info.width as usize + x as usize);
+        [rgb[i], rgb[i + 1], rgb[i + 2]]
+    };
+    let (cx, cy) = (centre.x as i64, centre.y as i64);
+    assert!(
+        (0..640).contains(&cx) && (0..360).contains(&cy),
+        "{centre:?}"
+    );
+    let burning = (-4..=4)
+        .flat_map(|dx| (-4..=4).map(move |dy| (cx + dx, cy + dy)))
+        .filter(|&(x, y)| is_fire_colour(pixel(x, y)))
+        .count();
+    assert!(
+        burning >= 60,
+        "{burning} of 81 fire-coloured around {centre:?}"
+    );
+
+    let d = land_and_finish(&mut g, &dir);
+    assert_eq!(d.shots.len(), 1);
+    assert_eq!(d.shots[0].launch_frame.as_deref(), Some("launch-1.png"));
+    let page = std::fs::read_to_string(dir.join("debrief.html")).unwrap();
+    let uri = format!(
+        "src=\"data:image/png;base64,{}\"",
+        base64::engine::general_purpose::STANDARD.encode(&png)
+    );
+    assert_eq!(
+        page.matches(&uri).count(),
+        1,
+        "shot 1's frame embedded once"
+    );
+    let figure = page
+        .find("id=\"launch-frame-1\"")
+        .expect("shot 1's frame figure");
+    let shots = page.find("id=\"shots\"").unwrap();
+    assert!(figure > shots && page[figure..].starts_with("id=\"launch-frame-1\"><img src=\"data:"));
+    // A rebuild finds the same frame.
+    assert_eq!(record::rebuild(&dir).unwrap(), d);
 }
 
 #[test]

@@ -232,6 +232,7 @@ mod tests {
             speed_mps: 0.1,
             tilt_deg: 2.0,
             from_launch_point_m: Some(0.2),
+            launch_frame: None,
         });
         let lines = vec![
             start(),

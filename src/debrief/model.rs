@@ -123,6 +123,10 @@ pub struct Shot {
     pub speed_mps: f64,
     pub tilt_deg: f64,
     pub from_launch_point_m: Option<f64>,
+    /// The camera's frame at the launch, a file in the session's folder (`launch-N.png`), when
+    /// the recording kept one; the journal never names it (the rebuild finds the file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub launch_frame: Option<String>,
 }
 
 /// An instructor event or a failsafe.

@@ -6,12 +6,15 @@
 //! - `flight.csv`: the headless flight log's columns at 100 Hz of simulated time;
 //! - `session.jsonl`: the training session's journal (`crate::training::Session`), one JSON
 //!   line per happening;
+//! - `launch-N.png`: the camera's view, HUD included, at the physics step round N left the
+//!   tube (when the vehicle has a building to film);
 //! - on a clean end, `debrief.json` and `debrief.html`, rebuilt from those files exactly as
 //!   `firedrone-sitl debrief DIR` rebuilds them.
 //!
 //! The I/O edge of training: the session and the debrief are pure; this owns the files. Its
 //! rooms: this file (the recorder), `csv_writer.rs` (flight.csv on a thread of its own),
-//! `rebuild.rs` (the folder → debrief.json and debrief.html), `physics.rs` (`physics`'s shots
+//! `rebuild.rs` (the folder → debrief.json and debrief.html), `launch_frames.rs` (the
+//! launch frames), `physics.rs` (`physics`'s shots
 //! file and session folder, for a real ArduCopter flying the JSON physics).
 
 use std::fs::File;
@@ -25,8 +28,10 @@ use crate::params::ParamSet;
 use crate::sim::{LOG_INTERVAL_US, LogRow, LoggedTarget, SimTime, SimVehicle};
 use crate::training::{Session, TrainingTask};
 use csv_writer::{CsvMessage, CsvWriter};
+use launch_frames::LaunchFrames;
 
 mod csv_writer;
+mod launch_frames;
 mod physics;
 mod rebuild;
 
@@ -97,6 +102,8 @@ pub struct Recorder {
     /// flight.csv rows of this loop turn, not yet sent to the writer.
     rows: Vec<LogRow>,
     journal: BufWriter<File>,
+    /// None without a building to film.
+    launch_frames: Option<LaunchFrames>,
     session: Session,
     clock: TlogClock,
     start_unix_us: u64,
@@ -124,6 +131,7 @@ impl Recorder {
             ParamSet::load(&[crate::builtin::DEFAULT_PARAMS]).map_err(|e| e.to_string())?;
         let start_unix_us = crate::wall_clock::unix_micros();
         let (session, start) = Session::start(task, vehicle, &defaults, start_unix_us);
+        let launch_frames = LaunchFrames::new(vehicle)?;
         let csv = CsvWriter::start(dir)?;
         let mut recorder = Recorder {
             dir: dir.into(),
@@ -131,6 +139,7 @@ impl Recorder {
             csv,
             rows: Vec::new(),
             journal: create(dir, JOURNAL)?,
+            launch_frames,
             session,
             clock,
             start_unix_us,
@@ -185,9 +194,16 @@ impl Recorder {
         }
     }
 
-    /// After every physics step: every 10 ms of simulated time, a flight.csv row and a look by
-    /// the training session (which may set parameters: its scheduled events).
+    /// After every physics step: the frame of a round launched in it; every 10 ms of simulated
+    /// time, a flight.csv row and a look by the training session (which may set parameters:
+    /// its scheduled events).
     pub fn after_step(&mut self, vehicle: &mut SimVehicle) {
+        if self.failed.is_none()
+            && let Some(frames) = &mut self.launch_frames
+            && let Err((name, e)) = frames.after_step(vehicle, &self.dir)
+        {
+            self.fail(&name, e);
+        }
         if vehicle.time() < self.next_sample {
             return;
         }

@@ -9,7 +9,9 @@ use nalgebra::Vector3;
 
 use super::{CSV, DEBRIEF_HTML, DEBRIEF_JSON, JOURNAL, TLOG};
 use crate::debrief::build::{Sources, build};
-use crate::debrief::{JournalLine, Sample};
+use crate::debrief::html::Frames;
+use crate::debrief::{Debrief, JournalLine, Sample};
+use crate::sim::scenario::FrameKind;
 
 /// Samples kept for the page at most; a longer flight.csv is thinned as it is read (every
 /// other sample dropped, then every other row skipped, and so on), so a rebuild of hours of
@@ -115,6 +117,25 @@ fn read_samples(dir: &Path) -> Result<Option<Vec<Sample>>, String> {
     Ok((!samples.is_empty()).then_some(samples))
 }
 
+/// The launch frames the recording kept (`launch-N.png`), named on their shots and read for
+/// the page; a shot without its file has none.
+fn find_launch_frames(dir: &Path, debrief: &mut Debrief) -> Result<Frames, String> {
+    let mut frames = Frames::new();
+    for shot in &mut debrief.shots {
+        let name = FrameKind::Launch(shot.round).file_name();
+        let path = dir.join(&name);
+        match std::fs::read(&path) {
+            Ok(png) => {
+                frames.insert(name.clone(), png);
+                shot.launch_frame = Some(name);
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
+        }
+    }
+    Ok(frames)
+}
+
 /// `firedrone-sitl debrief DIR`: debrief.json and debrief.html from the session's files (the
 /// journal and flight.csv; without them, what the tlog gives). Returns the debrief.
 pub fn rebuild(dir: &Path) -> Result<crate::debrief::Debrief, String> {
@@ -178,9 +199,10 @@ pub fn rebuild(dir: &Path) -> Result<crate::debrief::Debrief, String> {
     };
     let samples = samples.unwrap_or_default();
     let duration_s = duration.or_else(|| samples.last().map(|s| s.t_s));
-    let debrief = build(&lines, Sources { files, duration_s });
+    let mut debrief = build(&lines, Sources { files, duration_s });
+    let frames = find_launch_frames(dir, &mut debrief)?;
     let json = serde_json::to_string_pretty(&debrief).expect("the debrief serialises");
-    let html = crate::debrief::html::render(&debrief, &samples)?;
+    let html = crate::debrief::html::render(&debrief, &samples, &frames)?;
     for (name, text) in [(DEBRIEF_JSON, json.as_str()), (DEBRIEF_HTML, html.as_str())] {
         crate::files::write_atomically(&dir.join(name), text)
             .map_err(|e| format!("{}: cannot write: {e}", dir.join(name).display()))?;

@@ -45,15 +45,6 @@ impl FrameFolder {
             written: 0,
         })
     }
-
-    /// The file a frame goes to.
-    pub fn file_name(kind: FrameKind) -> String {
-        match kind {
-            FrameKind::Every(k) => format!("frame-{k:06}.png"),
-            FrameKind::Launch(n) => format!("launch-{n}.png"),
-            FrameKind::Impact(n) => format!("impact-{n}.png"),
-        }
-    }
 }
 
 impl Filming for FrameFolder {
@@ -64,7 +55,7 @@ impl Filming for FrameFolder {
     fn frame(&mut self, kind: FrameKind, snapshot: crate::camera::Snapshot) -> std::io::Result<()> {
         self.renderer.render_into(&snapshot, &mut self.image);
         let png = self.image.to_png().map_err(std::io::Error::other)?;
-        let path = self.dir.join(Self::file_name(kind));
+        let path = self.dir.join(kind.file_name());
         std::fs::write(&path, png)
             .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
         self.written += 1;

@@ -134,6 +134,7 @@ pub fn fired_round(
         speed_mps: round.speed,
         tilt_deg: round.tilt.to_degrees(),
         from_launch_point_m: launch_point.map(|p| (round.position - p).norm()),
+        launch_frame: None,
     };
     let text = format!("Rocket {} fired: {}", round.round, shot.result);
     let line = JournalLine::Timeline(TimelineEntry {

@@ -14,7 +14,8 @@
 //!    timeline, the events, the rules broken and the shots, by time (`timeline`);
 //! 3. the track (`track`): plan view (`track-plan`) and elevation (`track-elevation`);
 //! 4. altitude, speed and tilt against time (`time-plots`);
-//! 5. each shot against the window (`shots`);
+//! 5. each shot against the window (`shots`), and the camera's frame at its launch when the
+//!    session kept one (`launch-frames`, a PNG data URI each);
 //! 6. the parameters changed from their defaults (`params`), the events (`events`), the rules
 //!    broken (`violations`) and the sources (`sources`).
 //!
@@ -25,7 +26,7 @@
 //!
 //! The rooms: `text.rs` (escaping and number formats), `prepare.rs` (the samples and the site
 //! made ready for plotting), `sections.rs` (the HTML around the plots: header, tables, legends,
-//! CSS), `plot/` (the five SVG figures: `timeline.rs`, `track.rs` (plan and elevation),
+//! CSS), `frames.rs` (the launch frames), `plot/` (the five SVG figures: `timeline.rs`, `track.rs` (plan and elevation),
 //! `series.rs` (altitude, speed, tilt), `shots.rs`). Colours and fonts are `crate::svg_style`'s.
 
 use std::fmt::Write as _;
@@ -38,6 +39,9 @@ use super::model::{Debrief, Sample};
 use plot::{elevation_svg, plan_svg, time_svg, timeline_svg};
 use prepare::Prepared;
 use sections::{figure_key, head, header, shots_section, tail_sections, timeline_table};
+
+/// The session's launch frames the page embeds: a shot's `launch_frame` file name → its PNG.
+pub type Frames = std::collections::BTreeMap<String, Vec<u8>>;
 
 /// The most points a plotted series keeps (the page stays small however long the flight).
 pub const MAX_POINTS: usize = 2000;
@@ -53,6 +57,7 @@ macro_rules! w {
     }};
 }
 
+mod frames;
 mod plot;
 mod prepare;
 mod sections;
@@ -81,8 +86,8 @@ const TIME_KEY: [(RGBColor, &str, &str); 5] = [
     (VIOLATION, "│", "rule broken"),
 ];
 
-/// The page for `debrief` with plots of `samples`.
-pub fn render(debrief: &Debrief, samples: &[Sample]) -> Result<String, String> {
+/// The page for `debrief` with plots of `samples` and the shots' launch `frames`.
+pub fn render(debrief: &Debrief, samples: &[Sample], frames: &Frames) -> Result<String, String> {
     let data = Prepared::new(debrief, samples);
     let mut page = String::with_capacity(256 * 1024);
     head(&mut page, debrief);
@@ -141,6 +146,7 @@ pub fn render(debrief: &Debrief, samples: &[Sample]) -> Result<String, String> {
 
     page.push_str("<section id=\"shots\">\n<h2>Shots</h2>\n");
     shots_section(&mut page, debrief, &data)?;
+    frames::launch_frames(&mut page, debrief, frames);
     page.push_str("</section>\n");
 
     tail_sections(&mut page, debrief);

@@ -3,7 +3,7 @@ use std::collections::BTreeMap;
 use super::plot::LANES;
 use super::prepare::{Bounds, Geom, Prepared, thin};
 use super::text::{esc, fmt_clock, fmt_time, num, short};
-use super::{MAX_POINTS, render};
+use super::{Frames, MAX_POINTS, render};
 use crate::debrief::model::{
     Debrief, Deduction, EventEntry, ParamChange, RuleInfo, SCHEMA, Sample, Score, SessionInfo,
     Shot, Site, SitePoint, TaskInfo, TimelineEntry, VehicleInfo, Violation,
@@ -126,6 +126,7 @@ pub fn fixture_n(n: usize) -> (Debrief, Vec<Sample>) {
             speed_mps: 0.31,
             tilt_deg: 2.1,
             from_launch_point_m: Some(0.4),
+            launch_frame: None,
         },
         Shot {
             round: 2,
@@ -137,6 +138,7 @@ pub fn fixture_n(n: usize) -> (Debrief, Vec<Sample>) {
             speed_mps: 1.2,
             tilt_deg: 7.5,
             from_launch_point_m: Some(1.1),
+            launch_frame: None,
         },
     ];
     d.events = vec![
@@ -227,7 +229,7 @@ pub fn fixture() -> (Debrief, Vec<Sample>) {
 }
 
 fn render_ok(d: &Debrief, s: &[Sample]) -> String {
-    render(d, s).expect("renders")
+    render(d, s, &Frames::new()).expect("renders")
 }
 
 fn count(page: &str, what: &str) -> usize {
@@ -636,4 +638,24 @@ fn equal_aspect_matches_the_pixels() {
     assert_eq!((b.x0, b.x1), (-35.0, 45.0));
     let b = Bounds::new().finish(0.1, 10.0);
     assert_eq!((b.x0, b.x1, b.y0, b.y1), (-5.0, 5.0, -5.0, 5.0));
+}
+
+#[test]
+fn a_shots_launch_frame_is_embedded_only_when_its_file_was_read() {
+    let (mut d, s) = fixture();
+    assert_eq!(d.shots.len(), 2);
+    d.shots[0].launch_frame = Some("launch-1.png".into());
+    d.shots[1].launch_frame = Some("launch-2.png".into());
+    // Round 2's file was not found: only round 1's frame is on the page.
+    let frames = Frames::from([("launch-1.png".to_string(), b"\x89PNG fake".to_vec())]);
+    let page = render(&d, &s, &frames).unwrap();
+    assert_eq!(count(&page, "<figure class=\"launch-frame\""), 1);
+    assert_eq!(
+        count(&page, "src=\"data:image/png;base64,iVBORyBmYWtl\""),
+        1
+    );
+    assert_eq!(count(&page, "id=\"launch-frame-1\""), 1);
+    assert_eq!(count(&page, "id=\"launch-frame-2\""), 0);
+    // No frames: no gallery at all.
+    assert_eq!(count(&render_ok(&d, &s), "launch-frames"), 0);
 }

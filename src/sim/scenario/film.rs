@@ -18,6 +18,18 @@ pub enum FrameKind {
     Impact(u32),
 }
 
+impl FrameKind {
+    /// The file the frame goes to: `frame-000123.png`, `launch-N.png`, `impact-N.png` (the
+    /// names `scenario --frames` and a `--record` session's launch frames share).
+    pub fn file_name(self) -> String {
+        match self {
+            FrameKind::Every(k) => format!("frame-{k:06}.png"),
+            FrameKind::Launch(n) => format!("launch-{n}.png"),
+            FrameKind::Impact(n) => format!("impact-{n}.png"),
+        }
+    }
+}
+
 /// Takes a run's frames: renders and keeps them.
 pub trait Filming {
     /// Periodic frames per simulated second.

@@ -62,6 +62,7 @@ impl Reader {
             speed_mps,
             tilt_deg,
             from_launch_point_m: None,
+            launch_frame: None,
         }
     }
 
