@@ -27,5 +27,6 @@ pub mod sweep;
 pub mod time;
 pub mod training;
 pub mod vehicle;
+pub mod video;
 pub mod vocab;
 pub mod wall_clock;

@@ -103,6 +103,14 @@ struct RunArgs {
     /// Exit when the training session is over (for scripts) instead of running on.
     #[arg(long = "exit-at-end", requires = "training")]
     exit_at_end: bool,
+    /// Send the aiming camera's live video (RTP H.264) here (repeatable; default
+    /// udp:127.0.0.1:5600, QGroundControl's, + 10 per instance; `none`: no video). With
+    /// --record, the session's video is also written as flight.mp4.
+    #[arg(long = "video", value_name = "udp:HOST:PORT|none")]
+    videos: Vec<String>,
+    /// Send the thermal (white-hot) view as a second stream here (repeatable; default none).
+    #[arg(long = "thermal", value_name = "udp:HOST:PORT")]
+    thermals: Vec<String>,
 }
 
 #[derive(Subcommand)]
@@ -301,6 +309,8 @@ impl From<RunArgs> for VehicleArgs {
             record: a.record,
             training: a.training,
             exit_at_end: a.exit_at_end,
+            videos: a.videos,
+            thermals: a.thermals,
         }
     }
 }

@@ -9,8 +9,10 @@
 
 With --record the vehicle records both runs (`run --record DIR`: tlog, flight.csv, journal),
 so that the recorder's cost is the difference between a run with and one without it.
+With --video the vehicle streams its live video (`--video udp:127.0.0.1:PORT`, nobody
+listening; the rendering and encoding are the same) in both runs; without it, `--video none`.
 
-Usage: tools/bench_link.py [--bin target/release/firedrone-sitl] [--seconds 10] [--record]
+Usage: tools/bench_link.py [--bin target/release/firedrone-sitl] [--seconds 10] [--record] [--video]
 Needs pymavlink (tools/requirements-interop.txt).
 """
 import argparse
@@ -33,9 +35,12 @@ def free_port():
     return port
 
 
+VIDEO = ["--video", "none"]
+
+
 def start(binary, speedup, state, record=None):
     port = free_port()
-    extra = ["--record", record] if record else []
+    extra = (["--record", record] if record else []) + VIDEO
     proc = subprocess.Popen(
         [binary, "run", "--listen", f"tcp:127.0.0.1:{port}", "--out", "none",
          "--speedup", speedup, "--state-dir", state, "--wipe"] + extra,
@@ -72,7 +77,10 @@ def main():
     ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "target", "release", "firedrone-sitl"))
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--record", action="store_true", help="record both runs (--record DIR)")
+    ap.add_argument("--video", action="store_true", help="stream live video in both runs")
     args = ap.parse_args()
+    if args.video:
+        VIDEO[:] = ["--video", f"udp:127.0.0.1:{free_port()}"]
     with tempfile.TemporaryDirectory() as state:
         record = (lambda name: os.path.join(state, name)) if args.record else (lambda name: None)
         proc, m = start(args.bin, "max", state, record("max"))

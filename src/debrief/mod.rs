@@ -7,3 +7,7 @@ pub mod html;
 pub mod model;
 
 pub use model::*;
+
+/// A recorded session's video (the aiming camera's stream), which the page links to when the
+/// folder has it.
+pub const FLIGHT_VIDEO: &str = "flight.mp4";

@@ -10,7 +10,8 @@
 //! send the loop), `peers` (the link table: what arrives delivered to the core, what the core
 //! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
 //! clock), `persist` (the state folder: restored, saved, a failed save told to the GCS),
-//! `physics` (ArduPilot's JSON physics: a lockstep loop of its own, one reply per servo packet).
+//! `physics` (ArduPilot's JSON physics: a lockstep loop of its own, one reply per servo packet),
+//! `video` (the live streams started, fed a snapshot when they ask, a recording's flight.mp4).
 //! `start` restores and binds (its `StartReport` is the banner's), `Link::run` below is the
 //! loop; each part of a turn is a method of `Running`. An endpoint of a new kind is a file of
 //! its own, bound in `bind` (which adds its `Bound` line to the report), with an `Inbound`
@@ -24,6 +25,7 @@ mod persist;
 pub mod physics;
 mod tcp;
 mod udp;
+mod video;
 
 pub use endpoint::{Bound, Direction, Endpoint, Speedup};
 pub use persist::{KeyOrigin, Restored, SAVE_WARNING_EVERY};
@@ -85,6 +87,8 @@ pub struct RunOptions {
     /// The training session's end ends the run (`--exit-at-end`, for scripts); otherwise the
     /// debrief is written and the vehicle runs on until stopped.
     pub exit_at_end: bool,
+    /// The live video streams (`--video`, `--thermal`); none: no video.
+    pub video: crate::video::VideoPlan,
 }
 
 /// Frames handled per loop turn before the simulation steps again.
@@ -121,7 +125,9 @@ pub async fn start(
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
     let restored = persist::restore(&options, &mut core, &mut vehicle)?;
     let (tx, rx) = mpsc::channel::<Inbound>(CHANNEL);
-    let (peers, endpoints) = bind(&options, &mut core, tx).await?;
+    let (peers, mut endpoints) = bind(&options, &mut core, tx).await?;
+    let (video, video_lines) = video::start(&options.video, &vehicle)?;
+    endpoints.extend(video_lines);
     // The state folder's logs, and the session's too.
     let log_dirs = options.logs_dir.iter().cloned();
     let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
@@ -134,6 +140,9 @@ pub async fn start(
         ),
         None => None,
     };
+    if let Some(r) = &recorder {
+        video::start_capture(video.as_ref(), r.dir());
+    }
     Ok(Link {
         running: Running {
             core,
@@ -142,6 +151,7 @@ pub async fn start(
             recorder,
             logs,
             failed_saves: FailedSaves::default(),
+            video,
         },
         rx,
         options,
@@ -191,6 +201,7 @@ impl Link {
         let end = loop {
             running.take_arrived(&mut rx);
             running.advance(&mut pacer);
+            running.feed_video();
             running.send_telemetry();
             running.save(&options);
             match running.end_or_reboot(&options.stop) {
@@ -276,6 +287,8 @@ struct Running {
     recorder: Option<Recorder>,
     failed_saves: FailedSaves,
     logs: VehicleLogs,
+    /// The live video's streams, if any (they run on threads of their own).
+    video: Option<crate::video::Video>,
 }
 
 impl Running {
@@ -325,6 +338,11 @@ impl Running {
         if turn.behind {
             pacer.restart(Instant::now(), self.vehicle.time());
         }
+    }
+
+    /// 2b. A snapshot for a video stream that asked for one (one flag's load otherwise).
+    fn feed_video(&self) {
+        video::feed(self.video.as_ref(), &self.vehicle);
     }
 
     /// The core's telemetry for the new time and the log protocol's answers, out; the logs
@@ -416,6 +434,7 @@ impl Running {
         let Some(r) = self.recorder.take() else {
             return;
         };
+        video::stop_capture(self.video.as_ref());
         let dir = std::path::absolute(r.dir()).unwrap_or_else(|_| r.dir().to_path_buf());
         let headline = match end {
             EndReason::SessionOver => "Training session over",

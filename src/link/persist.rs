@@ -180,6 +180,7 @@ mod tests {
             logs_dir: None,
             stop: Default::default(),
             exit_at_end: false,
+            video: Default::default(),
         };
         (dir, vehicle, options)
     }

@@ -475,6 +475,7 @@ registry! {
     CAMERA_TILT_DEG,                  "camera.tilt_deg",                  "FD_CAM_TILT",        1.0, "deg",       -90.0, ZERO_OK,         90.0, "camera pitched up from the launcher tube's axis (0: boresighted)";
     CAMERA_HUD,                       "camera.hud",                       "FD_CAM_HUD",         1.0, "",            0.0, ZERO_OK,          1.0, "head-up display over the picture: 1 on, 0 off";
     CAMERA_VIEW,                      "camera.view",                      "FD_CAM_VIEW",        1.0, "",            0.0, ZERO_OK,          1.0, "picture: 0 visible, 1 thermal (white-hot)";
+    CAMERA_BITRATE_KBPS,              "camera.bitrate_kbps",              "FD_CAM_BITRATE",     1.0, "kbit/s",    100.0, ZERO_OK,      50000.0, "live video's H.264 bitrate (each stream; --video, --thermal)";
 }
 
 /// A number as a person would write it back (`inf`, `NaN` and `-3.5` alike).

@@ -8,6 +8,8 @@
 //!   line per happening;
 //! - `launch-N.png`: the camera's view, HUD included, at the physics step round N left the
 //!   tube (when the vehicle has a building to film);
+//! - `flight.mp4`: the aiming camera's live video, H.264 at its wall-clock frame times (when
+//!   the run streams video: written by `crate::video`, finished before the debrief);
 //! - on a clean end, `debrief.json` and `debrief.html`, rebuilt from those files exactly as
 //!   `firedrone-sitl debrief DIR` rebuilds them.
 //!
@@ -46,6 +48,8 @@ pub const CSV: &str = "flight.csv";
 pub const JOURNAL: &str = "session.jsonl";
 pub const DEBRIEF_JSON: &str = "debrief.json";
 pub const DEBRIEF_HTML: &str = "debrief.html";
+/// The aiming camera's video of the session, when the run streams video (`crate::video`).
+pub const VIDEO: &str = crate::debrief::FLIGHT_VIDEO;
 
 /// The files are flushed at most this often (wall time).
 const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_millis(10);

@@ -198,6 +198,9 @@ pub fn rebuild(dir: &Path) -> Result<crate::debrief::Debrief, String> {
         }
     };
     let samples = samples.unwrap_or_default();
+    if dir.join(super::VIDEO).is_file() {
+        files.push(super::VIDEO.to_string());
+    }
     let duration_s = duration.or_else(|| samples.last().map(|s| s.t_s));
     let mut debrief = build(&lines, Sources { files, duration_s });
     let frames = find_launch_frames(dir, &mut debrief)?;

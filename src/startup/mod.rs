@@ -8,6 +8,7 @@
 //!   order a start has always checked them.
 //! - `banner`: the start-up banner's lines, from what `prepare` decided and what
 //!   `link::start` found and bound.
+//! - `video`: `--video` and `--thermal` → the live streams' `video::VideoPlan`.
 //! - `exposure`: who can reach the vehicle, and whether it may start unsigned.
 //! - `physics`: `physics`'s options → a `PhysicsPlan` (the UDP port ArduPilot sends to, the
 //!   shots file), then `prepare_physics` → the world at the scenario's start and the
@@ -21,6 +22,7 @@ pub mod exposure;
 pub mod frames;
 pub mod physics;
 pub mod vehicle;
+pub mod video;
 
 pub use banner::{StartFacts, banner};
 pub use commands::{
@@ -36,3 +38,4 @@ pub use vehicle::{
     DEFAULT_HOME, Home, INSTANCE_RULE, MAX_INSTANCE, Prepared, StateDir, VehicleArgs, VehiclePlan,
     parse_instance, plan, prepare, record_dir, session_dir,
 };
+pub use video::video_plan;

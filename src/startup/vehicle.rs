@@ -51,6 +51,9 @@ pub struct VehicleArgs {
     pub training: Option<String>,
     /// `--exit-at-end`: the training session's end ends the process (for scripts).
     pub exit_at_end: bool,
+    /// `--video` and `--thermal` as written: `udp:HOST:PORT` or `none`.
+    pub videos: Vec<String>,
+    pub thermals: Vec<String>,
 }
 
 impl Default for VehicleArgs {
@@ -74,6 +77,8 @@ impl Default for VehicleArgs {
             record: None,
             training: None,
             exit_at_end: false,
+            videos: Vec::new(),
+            thermals: Vec::new(),
         }
     }
 }
@@ -220,6 +225,7 @@ pub struct VehiclePlan {
     /// `--signing-key` as given (the banner names it).
     pub signing_key_file: Option<PathBuf>,
     pub exit_at_end: bool,
+    pub video: crate::video::VideoPlan,
 }
 
 /// `run`'s options, checked and decided. Reads the key file and whether a key is stored.
@@ -286,6 +292,12 @@ pub fn plan(args: &VehicleArgs) -> Result<VehiclePlan, String> {
         },
         signing_key_file: args.signing_key.clone(),
         exit_at_end: args.exit_at_end,
+        video: super::video_plan(
+            &args.videos,
+            &args.thermals,
+            args.instance,
+            args.allow_remote,
+        )?,
     })
 }
 
@@ -444,6 +456,7 @@ pub fn prepare(
         logs_dir: Some(plan.state.logs_dir()),
         stop: Arc::new(Stop::default()),
         exit_at_end: plan.exit_at_end,
+        video: plan.video,
     };
     Ok(Prepared {
         vehicle,

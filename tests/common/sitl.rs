@@ -30,7 +30,7 @@ pub fn free_port() -> u16 {
 
 /// `firedrone-sitl run` with the repository's parameters in the paper's world (no drag, the
 /// true state: `params/paper-exact.toml`, so that holds are exact), state in `state`, output
-/// discarded; the caller adds the links and options.
+/// discarded, no video; the caller adds the links and options.
 pub fn run_command(state: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_firedrone-sitl"));
     c.arg("run")
@@ -46,6 +46,8 @@ pub fn run_command(state: &Path) -> Command {
         ))
         .arg("--state-dir")
         .arg(state)
+        // No live video unless a test asks (`--video udp:…` after this still adds it).
+        .args(["--video", "none"])
         .stdout(Stdio::null())
         .stderr(Stdio::null());
     c

@@ -286,6 +286,8 @@ class Sitl:
         for p in self.out_ports:
             argv += ["--out", f"udp:127.0.0.1:{p}"]
         argv += ["--speedup", str(self.speedup), "--state-dir", str(self.state_dir)]
+        # No live video unless a test asks: a `--video udp:...` in extra_args still adds it.
+        argv += ["--video", "none"]
         if self.wipe:
             argv.append("--wipe")
         return argv + self.extra_args

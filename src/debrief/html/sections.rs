@@ -437,7 +437,15 @@ pub(super) fn tail_sections(page: &mut String, d: &Debrief) {
     } else {
         page.push_str("<ul>\n");
         for src in &s.sources {
-            w!(page, "<li>{}</li>\n", esc(src));
+            if src == crate::debrief::FLIGHT_VIDEO {
+                // The one link of the page: the session's own video, beside it in the folder.
+                w!(
+                    page,
+                    "<li><a href=\"{src}\">{src}</a> (the aiming camera's video)</li>\n"
+                );
+            } else {
+                w!(page, "<li>{}</li>\n", esc(src));
+            }
         }
         page.push_str("</ul>\n");
     }
