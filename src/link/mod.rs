@@ -126,8 +126,6 @@ pub async fn start(
     let restored = persist::restore(&options, &mut core, &mut vehicle)?;
     let (tx, rx) = mpsc::channel::<Inbound>(CHANNEL);
     let (peers, mut endpoints) = bind(&options, &mut core, tx).await?;
-    let (video, video_lines) = video::start(&options.video, &vehicle)?;
-    endpoints.extend(video_lines);
     // The state folder's logs, and the session's too.
     let log_dirs = options.logs_dir.iter().cloned();
     let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
@@ -140,6 +138,9 @@ pub async fn start(
         ),
         None => None,
     };
+    // After the recording: a training task brings its site (what the camera films).
+    let (video, video_lines) = video::start(&options.video, &vehicle)?;
+    endpoints.extend(video_lines);
     if let Some(r) = &recorder {
         video::start_capture(video.as_ref(), r.dir());
     }

@@ -245,9 +245,10 @@ mod tests {
         // Five frames before the first key frame are not written: the encoder's first is one,
         // so skip it and start mid-stream.
         for i in 0..25u64 {
-            encoder.encode(&image, &mut unit).unwrap();
+            let at = Duration::from_millis(100 * i);
+            encoder.encode(&image, at, &mut unit).unwrap();
             if i >= 5 {
-                capture.add(&unit, Duration::from_millis(100 * i));
+                capture.add(&unit, at);
                 assert_eq!(capture.waits_for_key(), i < 10, "frame {i}");
             }
         }

@@ -1,5 +1,8 @@
-//! Pictures to H.264: the `openh264` encoder (Constrained Baseline), a key frame every second
-//! with SPS and PPS before it, so that a receiver joining late has a picture within a second.
+//! Pictures to H.264: the `openh264` encoder (Constrained Baseline), a key frame at least every
+//! second of the frames' own (wall-clock) times, SPS and PPS before it, so that a receiver
+//! joining late has a picture within a second even when frames were skipped.
+
+use std::time::Duration;
 
 use openh264::OpenH264API;
 use openh264::encoder::{
@@ -23,19 +26,26 @@ pub struct H264 {
     encoder: Encoder,
     yuv: YUVBuffer,
     size: (usize, usize),
+    /// Half a frame period: a key frame is due this early rather than one frame late.
+    half_frame: Duration,
+    /// The last key frame's time.
+    last_key: Option<Duration>,
 }
 
+/// No two key frames are farther apart than this.
+pub const KEY_EVERY: Duration = Duration::from_secs(1);
+
 impl H264 {
-    /// `width` × `height` (even) at `fps`, aiming at `bitrate_bps`, a key frame every second.
+    /// `width` × `height` (even) at `fps`, aiming at `bitrate_bps`.
     pub fn new(width: u32, height: u32, fps: f64, bitrate_bps: u32) -> Result<Self, String> {
-        let key_every = fps.round().max(1.0) as u32;
         let config = EncoderConfig::new()
             .profile(Profile::Baseline)
             .usage_type(UsageType::CameraVideoRealTime)
             .rate_control_mode(RateControlMode::Bitrate)
             .bitrate(BitRate::from_bps(bitrate_bps))
             .max_frame_rate(FrameRate::from_hz(fps as f32))
-            .intra_frame_period(IntraFramePeriod::from_num_frames(key_every))
+            // Key frames come by the frames' times (`encode`), not by their count.
+            .intra_frame_period(IntraFramePeriod::from_num_frames(0))
             .sps_pps_strategy(SpsPpsStrategy::ConstantId)
             // openh264 holds the bitrate only if it may skip a frame (an empty access unit),
             // which the stream then sends nothing for.
@@ -47,6 +57,8 @@ impl H264 {
             encoder,
             yuv: YUVBuffer::new(size.0, size.1),
             size,
+            half_frame: Duration::from_secs_f64(0.5 / fps),
+            last_key: None,
         })
     }
 
@@ -55,15 +67,26 @@ impl H264 {
         self.encoder.force_intra_frame();
     }
 
-    /// `image` (of the encoder's size) encoded; `out` is reused, and left empty when the rate
-    /// control skipped the frame.
-    pub fn encode(&mut self, image: &Image, out: &mut AccessUnit) -> Result<(), String> {
+    /// `image` (of the encoder's size), the frame of time `at`, encoded (a key frame when one
+    /// is due); `out` is reused, and left empty when the rate control skipped the frame.
+    pub fn encode(
+        &mut self,
+        image: &Image,
+        at: Duration,
+        out: &mut AccessUnit,
+    ) -> Result<(), String> {
         let size = (image.width() as usize, image.height() as usize);
         if size != self.size {
             return Err(format!(
                 "a {}×{} picture for a {}×{} encoder",
                 size.0, size.1, self.size.0, self.size.1
             ));
+        }
+        if self
+            .last_key
+            .is_none_or(|k| at + self.half_frame >= k + KEY_EVERY)
+        {
+            self.encoder.force_intra_frame();
         }
         self.yuv.read_rgb8(RgbSliceU8::new(image.as_bytes(), size));
         let stream = self
@@ -73,6 +96,9 @@ impl H264 {
         out.annex_b.clear();
         stream.write_vec(&mut out.annex_b);
         out.key = matches!(stream.frame_type(), FrameType::IDR);
+        if out.key {
+            self.last_key = Some(at);
+        }
         Ok(())
     }
 }
@@ -129,19 +155,22 @@ mod tests {
     }
 
     #[test]
-    fn a_key_frame_every_second_with_sps_and_pps_before_it() {
+    fn a_key_frame_every_second_of_frame_time_with_sps_and_pps_before_it() {
         let (w, h, fps) = (64, 48, 10.0);
         let mut encoder = H264::new(w, h, fps, 200_000).unwrap();
         let mut image = Image::new(w, h);
         let mut unit = AccessUnit::default();
         let mut keys = Vec::new();
-        for frame in 0..25u32 {
+        // 10 fps, but frames 12 to 17 skipped: the key frames keep to the times.
+        let times = (0..32u64).filter(|f| !(12..18).contains(f));
+        for frame in times {
+            let at = Duration::from_millis(100 * frame);
             for y in 0..h {
                 for (x, b) in image.row_mut(y).iter_mut().enumerate() {
-                    *b = ((x as u32 * 3 + y + frame * 7) % 251) as u8;
+                    *b = ((x as u64 * 3 + u64::from(y) + frame * 7) % 251) as u8;
                 }
             }
-            encoder.encode(&image, &mut unit).unwrap();
+            encoder.encode(&image, at, &mut unit).unwrap();
             let types: Vec<u8> = nal_units(&unit.annex_b).map(nal_type).collect();
             assert!(!types.is_empty(), "frame {frame} encoded to nothing");
             if unit.key {
@@ -151,10 +180,12 @@ mod tests {
                 assert!(!types.contains(&5) && !types.contains(&7), "{types:?}");
             }
         }
-        assert_eq!(keys, vec![0, 10, 20]);
+        assert_eq!(keys, vec![0, 10, 20, 30]);
         // Constrained Baseline: profile_idc 66 with constraint_set1 in the SPS.
         encoder.force_key_frame();
-        encoder.encode(&image, &mut unit).unwrap();
+        encoder
+            .encode(&image, Duration::from_millis(3150), &mut unit)
+            .unwrap();
         let sps = nal_units(&unit.annex_b).find(|u| nal_type(u) == 7).unwrap();
         assert_eq!(sps[1], 66);
         assert!(unit.key);

@@ -191,7 +191,7 @@ impl Stream {
         if self.feed.force_key.swap(false, Ordering::AcqRel) || capturing == Some(true) {
             self.encoder.force_key_frame();
         }
-        if let Err(e) = self.encoder.encode(&self.image, &mut self.unit) {
+        if let Err(e) = self.encoder.encode(&self.image, at, &mut self.unit) {
             tracing::warn!("video: {e}");
         }
         if self.unit.annex_b.is_empty() {

@@ -659,3 +659,15 @@ fn a_shots_launch_frame_is_embedded_only_when_its_file_was_read() {
     // No frames: no gallery at all.
     assert_eq!(count(&render_ok(&d, &s), "launch-frames"), 0);
 }
+
+#[test]
+fn the_sessions_video_is_the_pages_one_link() {
+    let (mut d, s) = fixture();
+    d.session.sources = vec!["session.jsonl".into(), "flight.mp4".into()];
+    let page = render_ok(&d, &s);
+    assert_eq!(count(&page, "href="), 1);
+    assert!(
+        page.contains("<li><a href=\"flight.mp4\">flight.mp4</a> (the aiming camera's video)</li>")
+    );
+    assert!(page.contains("<li>session.jsonl</li>"));
+}
