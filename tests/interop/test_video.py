@@ -204,19 +204,20 @@ def test_the_picture_recovers_within_1_s_of_each_loss(sitl_factory, tmp_path):
     lossy = Receiver(lossy_out, tmp_path / "lossy")
     rng = random.Random(18)
     t0 = time.monotonic() + 2.0
-    cycle_s, lossy_s = 3.0, 1.0
+    cycle_s, lossy_s, cycles = 3.0, 1.0, 4
 
     def drop(_i, now):
         # 15 % of the packets in the first second of each 3 s cycle: 5 % overall.
         phase = (now - t0) % cycle_s
-        return now >= t0 and phase < lossy_s and rng.random() < 0.15
+        return t0 <= now < t0 + cycles * cycle_s and phase < lossy_s and rng.random() < 0.15
 
     relay = Relay(lossy_in, lossy_out, drop=drop)
     relay.start()
     try:
         time.sleep(1.0)
         sitl_factory(speedup=1, extra_args=video_args(clean_port, lossy_in))
-        time.sleep(2.0 + 4 * cycle_s)
+        # Every burst has its 2 s without loss before the end.
+        time.sleep(max(0.0, t0 + cycles * cycle_s + 0.2 - time.monotonic()))
     finally:
         relay.stop()
         clean.stop()
@@ -236,7 +237,7 @@ def test_the_picture_recovers_within_1_s_of_each_loss(sitl_factory, tmp_path):
             bursts[-1][1] = t
         else:
             bursts.append([t, t])
-    assert len(bursts) >= 3, bursts
+    assert len(bursts) == cycles, bursts
     corrupt = 0
     for (start, end), nxt in zip(bursts, [b[0] for b in bursts[1:]] + [math.inf]):
         after = [(t, p) for p, t in zip(lossy_frames, frame_times(lossy_frames)) if end < t < nxt]
