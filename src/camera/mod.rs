@@ -4,7 +4,8 @@
 //! - `Site` → `Scene` (`scene`): the building through the target, its neighbours, the ground.
 //! - `CameraConfig` (`config`), checked; `Pinhole` (`projection`): the one projection from a
 //!   world point to a pixel, and its inverse, the ray through a pixel.
-//! - `Renderer::render(&Snapshot)` casts one ray a pixel (`scene::Rays`), gives what it meets
+//! - `Renderer::render(&Snapshot)` casts one ray a pixel (`scene::Rays`), tile by tile (`tile`:
+//!   the least work each tile's pixels need), gives what it meets
 //!   a material (`surface`: window grids, the fire, the ground, the smoke), colours it in the
 //!   visible or thermal palette (`palette`), adds the rocket and the flashes (`effects`) and the
 //!   HUD (`hud`), and returns an RGB8 `Image`, which encodes itself as PNG.
@@ -24,6 +25,7 @@ mod projection;
 mod scene;
 mod snapshot;
 mod surface;
+mod tile;
 mod vec3;
 
 pub use config::{CameraConfig, ConfigError, MAX_FPS, MAX_MOUNT_M, MAX_SIZE_PX, View};
@@ -37,12 +39,11 @@ use nalgebra::Vector3;
 
 use crate::dynamics::{Outcome, in_flight};
 use crate::rng::SimRng;
-use cull::{Culling, Tile};
+use cull::Culling;
 use effects::Sprites;
-use palette::{Palette, Thermal, Visible};
-use scene::{Hit, LocalFrame, Rays, Surface};
-use surface::{Moment, PHASE_PERIOD_S, smoke};
-use vec3::V3;
+use palette::{Thermal, Visible};
+use scene::Rays;
+use surface::{Moment, PHASE_PERIOD_S};
 
 /// The camera's stream of `crate::rng` (the fire's and the textures' salts). Reserved here;
 /// `rng::stream` should list it when the camera is wired in.
@@ -142,12 +143,12 @@ impl Renderer {
         };
         match self.config.view {
             View::Visible => {
-                draw_scene(&rays, &cam, culling, &moment, &Visible, image);
+                tile::draw_scene(&rays, &cam, culling, &moment, &Visible, image);
                 self.draw_sprites(snapshot, &sprites, palette::ROCKET_BODY, image);
             }
             View::Thermal => {
                 let thermal = Thermal::new();
-                draw_scene(&rays, &cam, culling, &moment, &thermal, image);
+                tile::draw_scene(&rays, &cam, culling, &moment, &thermal, image);
                 let body = thermal.colour(palette::ROCKET_BODY_HEAT).map(f32::from);
                 self.draw_sprites(snapshot, &sprites, body, image);
             }
@@ -209,126 +210,6 @@ impl Renderer {
             sprites.flash(image, &impact.point, snapshot.seconds_since(impact.time));
         }
     }
-}
-
-/// Pixels are drawn in square tiles of this side.
-const TILE: u32 = 8;
-
-/// The scene, one ray through each pixel's centre. The rays are `Pinhole::ray` in the local
-/// frame: the forward axis plus per-row and per-column steps. A tile's rays are cast only
-/// against the blocks `culling` leaves over it; when its four corners see the same face, the
-/// ground or the sky and no other block can cover it, every pixel of it sees that surface
-/// (each is a convex region of the image), so none is searched for.
-fn draw_scene<P: Palette>(
-    rays: &Rays,
-    cam: &Pinhole,
-    culling: &Culling,
-    moment: &Moment,
-    palette: &P,
-    image: &mut Image,
-) {
-    let (w, h) = cam.size();
-    let frame: &LocalFrame = &rays.scene.frame;
-    let axes = cam.attitude();
-    let forward = frame.direction(&(axes * Vector3::x()));
-    let right = frame.direction(&(axes * Vector3::y()));
-    let down = frame.direction(&(axes * Vector3::z()));
-    let (centre, f) = (cam.centre(), cam.focal_px());
-    let column_step = right * (1.0 / f) as f32;
-    let left = right * ((0.5 - centre.x) / f) as f32;
-    let rows: Vec<V3> = (0..h)
-        .map(|y| forward + down * ((f64::from(y) + 0.5 - centre.y) / f) as f32 + left)
-        .collect();
-    let ray = |x: u32, y: u32| rows[y as usize] + column_step * x as f32;
-    for ty in (0..h).step_by(TILE as usize) {
-        let y_end = (ty + TILE).min(h);
-        for tx in (0..w).step_by(TILE as usize) {
-            let x_end = (tx + TILE).min(w);
-            let tile = Tile {
-                x0: tx as f32 + 0.5,
-                x1: (x_end - 1) as f32 + 0.5,
-                y0: ty as f32 + 0.5,
-                y1: (y_end - 1) as f32 + 0.5,
-            };
-            let blocks = culling.blocks_over(&tile);
-            let sheets = culling.sheets_over(&tile);
-            let candidate = |k: usize| blocks & (1 << k) != 0;
-            let corner_hits = [
-                (tx, ty),
-                (x_end - 1, ty),
-                (tx, y_end - 1),
-                (x_end - 1, y_end - 1),
-            ]
-            .map(|(x, y)| {
-                let d = ray(x, y);
-                (d, rays.trace_among(d, candidate))
-            });
-            let corners = corner_hits.map(|(_, hit)| hit.surface);
-            let alone = match corners[0] {
-                Surface::Sky | Surface::Ground => blocks == 0,
-                Surface::Face { block, .. } => blocks == 1 << block,
-            };
-            let whole = (alone && corners.iter().all(|&c| c == corners[0])).then_some(corners[0]);
-            // A tile of plain wall has one colour: worked out once.
-            let plain = match whole {
-                Some(Surface::Face { block, face }) => {
-                    let points = corner_hits.map(|(d, hit)| rays.origin + d * hit.t);
-                    surface::plain_wall(rays, moment, palette, block, face, &points)
-                }
-                _ => None,
-            };
-            for y in ty..y_end {
-                let row = &mut image.row_mut(y)[tx as usize * 3..x_end as usize * 3];
-                for (i, out) in row.chunks_exact_mut(3).enumerate() {
-                    let d = ray(tx + i as u32, y);
-                    let hit = match whole {
-                        Some(surface) => rays.hit_on(surface, d),
-                        None => rays.trace_among(d, candidate),
-                    };
-                    let value = shade(rays, moment, palette, d, hit, plain, hazing(hit.t), sheets);
-                    out.copy_from_slice(&palette.rgb(value));
-                }
-            }
-        }
-    }
-}
-
-/// The value of one pixel: its surface in `palette` (`plain` when the tile's is known),
-/// hazed by its distance (`haze_share`, `hazing(hit.t)`), behind the smoke of the `sheets`
-/// that may be over it.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn shade<P: Palette>(
-    rays: &Rays,
-    moment: &Moment,
-    palette: &P,
-    d: V3,
-    hit: Hit,
-    plain: Option<P::Value>,
-    haze_share: f32,
-    sheets: [bool; surface::SHEETS],
-) -> P::Value {
-    let haze = palette.haze();
-    let mut value = match plain {
-        Some(v) => v,
-        None => surface::surface(rays, moment, palette, d, hit),
-    };
-    if hit.t.is_finite() {
-        value = palette.blend(value, haze, haze_share);
-    }
-    if sheets.iter().any(|&s| s)
-        && let Some(s) = smoke(rays, moment, d, hit.t, sheets)
-    {
-        let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
-        value = palette.blend(value, plume, s.alpha);
-    }
-    value
-}
-
-/// How much of the haze's colour a surface `depth` m ahead takes.
-#[inline]
-fn hazing(depth: f32) -> f32 {
-    depth / (depth + palette::HAZE_M)
 }
 
 #[cfg(test)]

@@ -19,7 +19,14 @@ pub fn is_fire_colour(rgb: [u8; 3]) -> bool {
 #[cfg(test)]
 const MAX_RED_OVER_BLUE: f32 = 100.0;
 
-pub(crate) type Rgb = [f32; 3];
+/// A colour's red, green and blue, 0..255, and a fourth lane that is always 0: four lanes fill
+/// one SIMD register, so a colour stays in one register from its surface to its bytes (three
+/// lanes went through memory between the branches of a surface, and stalled on it).
+pub(crate) type Rgb = [f32; 4];
+
+const fn rgb(r: f32, g: f32, b: f32) -> Rgb {
+    [r, g, b, 0.0]
+}
 
 /// Colours one kind of building is made of.
 struct Building {
@@ -35,54 +42,54 @@ struct Building {
 /// plastered one across the street.
 const BUILDINGS: [Building; 4] = [
     Building {
-        wall: [198.0, 188.0, 172.0],
-        band: [150.0, 143.0, 134.0],
-        frame: [226.0, 226.0, 222.0],
-        glass_dark: [48.0, 64.0, 88.0],
-        glass_lit: [104.0, 122.0, 146.0],
-        roof: [108.0, 105.0, 102.0],
+        wall: rgb(198.0, 188.0, 172.0),
+        band: rgb(150.0, 143.0, 134.0),
+        frame: rgb(226.0, 226.0, 222.0),
+        glass_dark: rgb(48.0, 64.0, 88.0),
+        glass_lit: rgb(104.0, 122.0, 146.0),
+        roof: rgb(108.0, 105.0, 102.0),
     },
     Building {
-        wall: [164.0, 96.0, 80.0],
-        band: [120.0, 82.0, 72.0],
-        frame: [210.0, 205.0, 195.0],
-        glass_dark: [40.0, 52.0, 70.0],
-        glass_lit: [90.0, 104.0, 124.0],
-        roof: [90.0, 86.0, 84.0],
+        wall: rgb(164.0, 96.0, 80.0),
+        band: rgb(120.0, 82.0, 72.0),
+        frame: rgb(210.0, 205.0, 195.0),
+        glass_dark: rgb(40.0, 52.0, 70.0),
+        glass_lit: rgb(90.0, 104.0, 124.0),
+        roof: rgb(90.0, 86.0, 84.0),
     },
     Building {
-        wall: [128.0, 138.0, 150.0],
-        band: [100.0, 108.0, 118.0],
-        frame: [170.0, 178.0, 188.0],
-        glass_dark: [44.0, 70.0, 100.0],
-        glass_lit: [96.0, 130.0, 168.0],
-        roof: [96.0, 98.0, 102.0],
+        wall: rgb(128.0, 138.0, 150.0),
+        band: rgb(100.0, 108.0, 118.0),
+        frame: rgb(170.0, 178.0, 188.0),
+        glass_dark: rgb(44.0, 70.0, 100.0),
+        glass_lit: rgb(96.0, 130.0, 168.0),
+        roof: rgb(96.0, 98.0, 102.0),
     },
     Building {
-        wall: [206.0, 196.0, 176.0],
-        band: [170.0, 160.0, 146.0],
-        frame: [236.0, 236.0, 232.0],
-        glass_dark: [50.0, 62.0, 80.0],
-        glass_lit: [108.0, 120.0, 140.0],
-        roof: [120.0, 110.0, 100.0],
+        wall: rgb(206.0, 196.0, 176.0),
+        band: rgb(170.0, 160.0, 146.0),
+        frame: rgb(236.0, 236.0, 232.0),
+        glass_dark: rgb(50.0, 62.0, 80.0),
+        glass_lit: rgb(108.0, 120.0, 140.0),
+        roof: rgb(120.0, 110.0, 100.0),
     },
 ];
 
-const GRASS: Rgb = [92.0, 108.0, 80.0];
-const GRASS_LINE: Rgb = [146.0, 150.0, 132.0];
-const PAVEMENT: Rgb = [150.0, 148.0, 144.0];
-const PAVEMENT_LINE: Rgb = [112.0, 110.0, 108.0];
-const ROAD: Rgb = [74.0, 76.0, 80.0];
-const ROAD_LINE: Rgb = [222.0, 222.0, 214.0];
-const SKY_ZENITH: Rgb = [72.0, 122.0, 204.0];
-const SKY_HORIZON: Rgb = [188.0, 206.0, 226.0];
-const SUN: Rgb = [255.0, 250.0, 238.0];
-const SMOKE_LOW: Rgb = [56.0, 56.0, 60.0];
-const SMOKE_HIGH: Rgb = [138.0, 138.0, 144.0];
+const GRASS: Rgb = rgb(92.0, 108.0, 80.0);
+const GRASS_LINE: Rgb = rgb(146.0, 150.0, 132.0);
+const PAVEMENT: Rgb = rgb(150.0, 148.0, 144.0);
+const PAVEMENT_LINE: Rgb = rgb(112.0, 110.0, 108.0);
+const ROAD: Rgb = rgb(74.0, 76.0, 80.0);
+const ROAD_LINE: Rgb = rgb(222.0, 222.0, 214.0);
+const SKY_ZENITH: Rgb = rgb(72.0, 122.0, 204.0);
+const SKY_HORIZON: Rgb = rgb(188.0, 206.0, 226.0);
+const SUN: Rgb = rgb(255.0, 250.0, 238.0);
+const SMOKE_LOW: Rgb = rgb(56.0, 56.0, 60.0);
+const SMOKE_HIGH: Rgb = rgb(138.0, 138.0, 144.0);
 /// The fire's glow on the wall around the window, at full warmth.
-const GLOW: Rgb = [34.0, 14.0, 0.0];
+const GLOW: Rgb = rgb(34.0, 14.0, 0.0);
 /// The rocket's body in the visible picture.
-pub(crate) const ROCKET_BODY: Rgb = [200.0, 202.0, 208.0];
+pub(crate) const ROCKET_BODY: [f32; 3] = [200.0, 202.0, 208.0];
 
 /// Haze: half the contrast is lost at this depth, m.
 pub(crate) const HAZE_M: f32 = 700.0;
@@ -93,12 +100,18 @@ fn mix(a: Rgb, b: Rgb, f: f32) -> Rgb {
         a[0] + (b[0] - a[0]) * f,
         a[1] + (b[1] - a[1]) * f,
         a[2] + (b[2] - a[2]) * f,
+        a[3] + (b[3] - a[3]) * f,
     ]
 }
 
 #[inline]
 fn scale(a: Rgb, k: f32) -> Rgb {
-    [a[0] * k, a[1] * k, a[2] * k]
+    [a[0] * k, a[1] * k, a[2] * k, a[3] * k]
+}
+
+#[inline]
+fn add(a: Rgb, b: Rgb) -> Rgb {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
 }
 
 /// A palette: what each kind of surface, the smoke and the haze look like in it, and how its
@@ -156,7 +169,7 @@ impl Palette for Visible {
             SUN
         } else if sun > 0.985 {
             let halo = 60.0 * ((sun - 0.985) / 0.015).powi(2);
-            [sky[0] + halo, sky[1] + halo, sky[2] + halo]
+            add(sky, rgb(halo, halo, halo))
         } else {
             sky
         }
@@ -182,12 +195,7 @@ impl Palette for Visible {
             Part::Glass { tint } => mix(b.glass_dark, b.glass_lit, tint),
         };
         let lit = scale(base, light);
-        let glowing = [
-            lit[0] + GLOW[0] * warmth,
-            lit[1] + GLOW[1] * warmth,
-            lit[2] + GLOW[2] * warmth,
-        ];
-        scale(glowing, 1.0 - 0.82 * scorch)
+        scale(add(lit, scale(GLOW, warmth)), 1.0 - 0.82 * scorch)
     }
 
     #[inline]
@@ -197,16 +205,16 @@ impl Palette for Visible {
 
     #[inline]
     fn flame(&self, heat: f32, flicker: f32) -> Rgb {
-        [
+        rgb(
             236.0 + 12.0 * heat,
             112.0 + 72.0 * heat + 22.0 * (flicker - 0.5),
             22.0 + 30.0 * heat * heat,
-        ]
+        )
     }
 
     #[inline]
     fn embers(&self, glow: f32) -> Rgb {
-        [66.0 + 58.0 * glow, 44.0 + 24.0 * glow, 38.0 + 4.0 * glow]
+        rgb(66.0 + 58.0 * glow, 44.0 + 24.0 * glow, 38.0 + 4.0 * glow)
     }
 
     #[inline]
@@ -225,7 +233,7 @@ impl Palette for Visible {
 
     #[inline]
     fn rgb(&self, v: Rgb) -> [u8; 3] {
-        v.map(to_byte)
+        [to_byte(v[0]), to_byte(v[1]), to_byte(v[2])]
     }
 }
 
@@ -342,17 +350,17 @@ mod tests {
             SUN,
             SMOKE_LOW,
             SMOKE_HIGH,
-            ROCKET_BODY,
+            rgb(ROCKET_BODY[0], ROCKET_BODY[1], ROCKET_BODY[2]),
         ];
         for b in &BUILDINGS {
             others.extend([b.wall, b.band, b.frame, b.glass_dark, b.glass_lit, b.roof]);
         }
         // The glow adds to the wall of the burning building only.
-        let hottest_wall = [
+        let hottest_wall = rgb(
             BUILDINGS[0].wall[0] + GLOW[0],
             0.0,
             BUILDINGS[0].wall[2] + GLOW[2],
-        ];
+        );
         others.push(hottest_wall);
         others.push(Visible.embers(1.0));
         for c in others {

@@ -180,11 +180,20 @@ fn facade<P: Palette>(rays: &Rays, m: &Moment, palette: &P, k: usize, face: u8, 
     palette.facade(s.kind, part, b.light[usize::from(face)], warmth, scorch)
 }
 
-/// The colour of a tile of face `face` of block `k` whose corners (`corners`, local frame)
-/// all lie in one cell's plain wall: clear of its window and floor lines, of the fire's
-/// warmth and of every scorch mark, so that every pixel of the tile gets this very value from
-/// `facade`. None when the tile may hold anything else. (The tile's points lie in the convex
-/// hull of its corners' on the face; a centimetre's margin covers rounding.)
+/// A tile that lies in one cell's plain wall (see `plain_wall`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum WallTile<V> {
+    /// Clear of the fire's warmth too: every pixel has this value.
+    Plain(V),
+    /// On the target wall within the fire's reach: each pixel is `warm_wall` at its point.
+    Warm,
+}
+
+/// What a tile of face `face` of block `k` whose corners (`corners`, local frame) all lie in
+/// one cell's plain wall (clear of its window and floor lines and of every scorch mark) looks
+/// like, such that every pixel of it gets the very value `facade` would give it. None when the
+/// tile may hold anything else. (The tile's points lie in the convex hull of its corners' on
+/// the face; a centimetre's margin covers rounding.)
 pub(crate) fn plain_wall<P: Palette>(
     rays: &Rays,
     m: &Moment,
@@ -192,7 +201,7 @@ pub(crate) fn plain_wall<P: Palette>(
     k: u8,
     face: u8,
     corners: &[V3; 4],
-) -> Option<P::Value> {
+) -> Option<WallTile<P::Value>> {
     const MARGIN_M: f32 = 0.01;
     if face >= 4 {
         return None;
@@ -238,11 +247,29 @@ pub(crate) fn plain_wall<P: Palette>(
             let dz = (z0 - z).max(z - z1).max(0.0);
             dx * dx + dz * dz < WALL_SCORCH_M * WALL_SCORCH_M
         });
-        if warm || scorched {
+        if scorched {
             return None;
         }
+        if warm {
+            return Some(WallTile::Warm);
+        }
     }
-    Some(palette.facade(s.kind, Part::Wall, b.light[face_index], 0.0, 0.0))
+    Some(WallTile::Plain(palette.facade(
+        s.kind,
+        Part::Wall,
+        b.light[face_index],
+        0.0,
+        0.0,
+    )))
+}
+
+/// `facade`'s value at `p` on face `face` of block `k` where it is plain wall, warmed by the
+/// fire and not scorched (a `WallTile::Warm` tile).
+#[inline(always)]
+pub(crate) fn warm_wall<P: Palette>(rays: &Rays, palette: &P, k: u8, face: u8, p: V3) -> P::Value {
+    let b = &rays.scene.blocks[usize::from(k)];
+    let light = b.light[usize::from(face)];
+    palette.facade(b.skin.kind, Part::Wall, light, warmth(rays, p), 0.0)
 }
 
 /// The fire seen in the open window; `s` across (−1..1), `v` up (−1..1) the opening.
@@ -403,8 +430,8 @@ pub(crate) fn smoke(
         let off = q.x - ALONG_LEAN * rise;
         if t < t_hit && rise > 0.0 && rise < PLUME_M && off.abs() < width + ALONG_SWAY * rise {
             let sway = m.sway.at(rise);
-            let (facing, presence) = (-d.y / d.length(), sheet_presence(0, o));
-            let alpha = density(m, (off - sway) / width, rise, facing, presence, 0.0);
+            let (edge, presence) = (edge_share(-d.y, d), sheet_presence(0, o));
+            let alpha = density(m, (off - sway) / width, rise, edge, presence, 0.0);
             layers[0] = (t, alpha, rise);
         }
     }
@@ -414,8 +441,8 @@ pub(crate) fn smoke(
         let rise = q.z - base;
         if t > 0.0 && t < t_hit && q.y > 0.0 && rise > 0.0 && rise < PLUME_M {
             let across = (q.y - PLUME_OUT_M - OUT_DRIFT * rise) / (OUT_HALF_M + OUT_SPREAD * rise);
-            let (facing, presence) = (d.x.abs() / d.length(), sheet_presence(1, o));
-            layers[1] = (t, density(m, across, rise, facing, presence, 17.0), rise);
+            let (edge, presence) = (edge_share(d.x.abs(), d), sheet_presence(1, o));
+            layers[1] = (t, density(m, across, rise, edge, presence, 17.0), rise);
         }
     }
     if layers[1].0 < layers[0].0 {
@@ -450,11 +477,23 @@ pub(crate) fn sheet_presence(sheet: usize, eye: V3) -> f32 {
     ((off_plane - SHEET_CUT_M) / SHEET_FADE_M).clamp(0.0, 1.0)
 }
 
-/// The plume's opacity `across` its width (−1..1) at `rise` m, seen along a ray at `facing`
-/// (|cosine| to the sheet's normal) by an eye where the sheet shows `presence`; `sheet`
-/// shifts the noise so the two differ.
+/// How much of a sheet shows along the ray `d` whose component along the sheet's normal is
+/// `normal` (≥ 0): all of it but edge-on (`EDGE_ON`). The square root and the divisions only
+/// where the ray is that close to edge-on.
 #[inline]
-fn density(m: &Moment, across: f32, rise: f32, facing: f32, presence: f32, sheet: f32) -> f32 {
+fn edge_share(normal: f32, d: V3) -> f32 {
+    if normal * normal >= EDGE_ON * EDGE_ON * d.dot(d) {
+        1.0
+    } else {
+        (normal / d.length() / EDGE_ON).min(1.0)
+    }
+}
+
+/// The plume's opacity `across` its width (−1..1) at `rise` m, seen along a ray that shows
+/// `edge` of it (`edge_share`) by an eye where the sheet shows `presence`; `sheet` shifts the
+/// noise so the two differ.
+#[inline]
+fn density(m: &Moment, across: f32, rise: f32, edge: f32, presence: f32, sheet: f32) -> f32 {
     if across.abs() >= 1.0 || presence <= 0.0 {
         return 0.0;
     }
@@ -468,5 +507,5 @@ fn density(m: &Moment, across: f32, rise: f32, facing: f32, presence: f32, sheet
         * (1.0 - rise / PLUME_M)
         * (0.35 + 0.65 * swirl)
         * presence
-        * (facing / EDGE_ON).min(1.0)
+        * edge
 }
