@@ -36,17 +36,72 @@ pub(crate) fn hash(x: i32, y: i32, salt: u32) -> f32 {
 /// Smooth noise in [0, 1): the lattice hashes blended with a smoothstep.
 #[inline]
 pub(crate) fn noise(x: f32, y: f32, salt: u32) -> f32 {
+    blend(x, y, |i, j| hash(i, j, salt))
+}
+
+/// `noise` from the lattice's values `lattice(i, j)`.
+#[inline(always)]
+fn blend(x: f32, y: f32, lattice: impl Fn(i32, i32) -> f32) -> f32 {
     let (xf, yf) = (floor(x), floor(y));
     let (xi, yi) = (xf as i32, yf as i32);
     let (fx, fy) = (x - xf, y - yf);
     let (sx, sy) = (fx * fx * (3.0 - 2.0 * fx), fy * fy * (3.0 - 2.0 * fy));
-    let a = hash(xi, yi, salt);
-    let b = hash(xi + 1, yi, salt);
-    let c = hash(xi, yi + 1, salt);
-    let d = hash(xi + 1, yi + 1, salt);
+    let a = lattice(xi, yi);
+    let b = lattice(xi + 1, yi);
+    let c = lattice(xi, yi + 1);
+    let d = lattice(xi + 1, yi + 1);
     let top = a + (b - a) * sx;
     let bottom = c + (d - c) * sx;
     top + (bottom - top) * sy
+}
+
+/// `noise` with one salt whose lattice hashes over a rectangle are worked out once (a frame's
+/// smoke samples a few hundred lattice points, a hundred thousand times): the very same
+/// values, a lookup instead of four hashes a sample. Points outside the rectangle are hashed.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct NoiseTable {
+    salt: u32,
+    x0: i32,
+    y0: i32,
+    width: u32,
+    height: u32,
+    values: Vec<f32>,
+}
+
+impl NoiseTable {
+    /// The table for samples with x in `xs` and y in `ys` (each `(low, high)`).
+    pub fn new(salt: u32, xs: (f32, f32), ys: (f32, f32)) -> Self {
+        let (x0, y0) = (floor(xs.0) as i32, floor(ys.0) as i32);
+        let width = (floor(xs.1) as i32 - x0 + 2).max(0) as u32;
+        let height = (floor(ys.1) as i32 - y0 + 2).max(0) as u32;
+        let values = (0..height as i32)
+            .flat_map(|j| (0..width as i32).map(move |i| hash(x0 + i, y0 + j, salt)))
+            .collect();
+        Self {
+            salt,
+            x0,
+            y0,
+            width,
+            height,
+            values,
+        }
+    }
+
+    /// `noise(x, y, salt)`.
+    #[inline]
+    pub fn at(&self, x: f32, y: f32) -> f32 {
+        blend(x, y, |i, j| {
+            let (u, v) = (
+                i.wrapping_sub(self.x0) as u32,
+                j.wrapping_sub(self.y0) as u32,
+            );
+            if u < self.width && v < self.height {
+                self.values[(v * self.width + u) as usize]
+            } else {
+                hash(i, j, self.salt)
+            }
+        })
+    }
 }
 
 #[cfg(test)]
@@ -72,6 +127,16 @@ mod tests {
         assert!((0.3..0.7).contains(&mean), "{mean}");
         assert_ne!(noise(3.7, 1.2, 7), noise(3.7, 1.2, 8));
         assert_eq!(noise(3.7, 1.2, 7), noise(3.7, 1.2, 7));
+    }
+
+    #[test]
+    fn the_table_gives_the_very_noise_inside_and_outside_its_rectangle() {
+        let table = NoiseTable::new(99, (1.4, 4.6), (-7.3, 2.5));
+        assert_eq!(table.values.len(), 5 * 12);
+        for i in 0..400 {
+            let (x, y) = (i as f32 * 0.037 - 2.0, i as f32 * 0.061 - 11.0);
+            assert_eq!(table.at(x, y), noise(x, y, 99), "{x} {y}");
+        }
     }
 
     #[test]

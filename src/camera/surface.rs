@@ -4,7 +4,7 @@
 //! window.
 
 use super::material::{GroundKind, Part, Smoke};
-use super::noise::{floor, hash, noise, round};
+use super::noise::{NoiseTable, floor, hash, noise, round};
 use super::palette::Palette;
 use super::scene::{Hit, ROOF_FACE, ROOF_MARGIN_M, Rays, SILL_MIN_M, Surface, TARGET_FACE};
 use super::vec3::V3;
@@ -26,6 +26,8 @@ pub(crate) struct Moment {
     /// (they vary along one coordinate only, so a table spares two noises a pixel).
     flame_tops: Table,
     sway: Table,
+    /// The smoke's swirl (`density`), its lattice hashed once.
+    swirl: NoiseTable,
 }
 
 /// A function of one coordinate sampled at `SAMPLES + 1` points over `from..to`, read with
@@ -88,6 +90,11 @@ impl Moment {
             pixel_angle,
             flame_tops,
             sway,
+            swirl: NoiseTable::new(
+                smoke_salt,
+                (swirl_x(-1.0, 0.0), swirl_x(1.0, SHEET_SHIFT)),
+                (swirl_y(0.0, phase), swirl_y(PLUME_M, phase)),
+            ),
         }
     }
 }
@@ -442,7 +449,8 @@ pub(crate) fn smoke(
         if t > 0.0 && t < t_hit && q.y > 0.0 && rise > 0.0 && rise < PLUME_M {
             let across = (q.y - PLUME_OUT_M - OUT_DRIFT * rise) / (OUT_HALF_M + OUT_SPREAD * rise);
             let (edge, presence) = (edge_share(d.x.abs(), d), sheet_presence(1, o));
-            layers[1] = (t, density(m, across, rise, edge, presence, 17.0), rise);
+            let alpha = density(m, across, rise, edge, presence, SHEET_SHIFT);
+            layers[1] = (t, alpha, rise);
         }
     }
     if layers[1].0 < layers[0].0 {
@@ -489,6 +497,20 @@ fn edge_share(normal: f32, d: V3) -> f32 {
     }
 }
 
+/// The second sheet's swirl is the first's noise this far along, so the two differ.
+const SHEET_SHIFT: f32 = 17.0;
+
+/// Where the swirl's noise is sampled `across` a sheet (shifted by `sheet`) and at `rise`.
+#[inline]
+fn swirl_x(across: f32, sheet: f32) -> f32 {
+    across * 1.6 + 3.0 + sheet
+}
+
+#[inline]
+fn swirl_y(rise: f32, phase: f32) -> f32 {
+    (rise - phase * 1.4) * 0.7
+}
+
 /// The plume's opacity `across` its width (−1..1) at `rise` m, seen along a ray that shows
 /// `edge` of it (`edge_share`) by an eye where the sheet shows `presence`; `sheet` shifts the
 /// noise so the two differ.
@@ -497,11 +519,7 @@ fn density(m: &Moment, across: f32, rise: f32, edge: f32, presence: f32, sheet: 
     if across.abs() >= 1.0 || presence <= 0.0 {
         return 0.0;
     }
-    let swirl = noise(
-        across * 1.6 + 3.0 + sheet,
-        (rise - m.phase * 1.4) * 0.7,
-        m.smoke_salt,
-    );
+    let swirl = m.swirl.at(swirl_x(across, sheet), swirl_y(rise, m.phase));
     0.92 * (1.0 - across * across)
         * (rise / 0.25).min(1.0)
         * (1.0 - rise / PLUME_M)
