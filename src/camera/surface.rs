@@ -417,7 +417,7 @@ pub(crate) fn plume_bounds(scene: &super::scene::Scene) -> Vec<(usize, V3, V3)> 
 /// The smoke between the origin and the hit at `t_hit`, from the sheets `seen` says may be
 /// under the pixel: two crossed sheets rising from the window's top (so the plume shows from
 /// any side), their density seeded noise carried up at the smoke's speed.
-#[inline]
+#[inline(always)]
 pub(crate) fn smoke(
     rays: &Rays,
     m: &Moment,
@@ -514,7 +514,7 @@ fn swirl_y(rise: f32, phase: f32) -> f32 {
 /// The plume's opacity `across` its width (−1..1) at `rise` m, seen along a ray that shows
 /// `edge` of it (`edge_share`) by an eye where the sheet shows `presence`; `sheet` shifts the
 /// noise so the two differ.
-#[inline]
+#[inline(always)]
 fn density(m: &Moment, across: f32, rise: f32, edge: f32, presence: f32, sheet: f32) -> f32 {
     if across.abs() >= 1.0 || presence <= 0.0 {
         return 0.0;
