@@ -233,7 +233,9 @@ impl Palette for Visible {
 
     #[inline]
     fn rgb(&self, v: Rgb) -> [u8; 3] {
-        [to_byte(v[0]), to_byte(v[1]), to_byte(v[2])]
+        // All four lanes alike, so that they are converted as one vector.
+        let [r, g, b, _] = v.map(to_byte);
+        [r, g, b]
     }
 }
 
