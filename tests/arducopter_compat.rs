@@ -129,9 +129,15 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
     g.run(0.5);
     g.take();
     // The probes QGroundControl sends on every connect for messages this vehicle does not have
-    // (COMPONENT_INFORMATION 395, COMPONENT_METADATA 397, CAMERA_INFORMATION 259 from the
-    // autopilot, and an unknown id): ArduCopter's COMMAND_ACK FAILED, and no text.
-    for id in [395.0, 397.0, 259.0, 9999.0] {
+    // (COMPONENT_INFORMATION 395, COMPONENT_METADATA 397, and an unknown id): ArduCopter's
+    // COMMAND_ACK FAILED, and no text. CAMERA_INFORMATION 259 asked of the autopilot: it is no
+    // camera (component 100 is), UNSUPPORTED, no text.
+    for (id, result) in [
+        (395.0, MavResult::MAV_RESULT_FAILED),
+        (397.0, MavResult::MAV_RESULT_FAILED),
+        (259.0, MavResult::MAV_RESULT_UNSUPPORTED),
+        (9999.0, MavResult::MAV_RESULT_FAILED),
+    ] {
         let msgs = replies_to(
             &mut g,
             MavCmd::MAV_CMD_REQUEST_MESSAGE,
@@ -140,11 +146,8 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
         let MavMessage::COMMAND_ACK(ack) = &msgs[0] else {
             panic!("REQUEST_MESSAGE {id}: first reply {:?}", msgs[0]);
         };
-        assert_eq!(
-            ack.result,
-            MavResult::MAV_RESULT_FAILED,
-            "REQUEST_MESSAGE {id}"
-        );
+        assert_eq!(ack.result, result, "REQUEST_MESSAGE {id}");
+        assert_eq!(msgs.len(), 1, "REQUEST_MESSAGE {id}: {msgs:?}");
         assert!(
             Gcs::status_texts(&msgs).is_empty(),
             "REQUEST_MESSAGE {id}: {msgs:?}"
@@ -167,6 +170,17 @@ fn qgroundcontrols_first_minute_brings_no_warning() {
             "SET_MESSAGE_INTERVAL {id}"
         );
     }
+    // QGroundControl's other camera probe of the autopilot (odd attempts): UNSUPPORTED too.
+    let msgs = replies_to(
+        &mut g,
+        MavCmd::MAV_CMD_REQUEST_CAMERA_INFORMATION,
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    );
+    assert!(
+        matches!(&msgs[..], [MavMessage::COMMAND_ACK(a)]
+            if a.result == MavResult::MAV_RESULT_UNSUPPORTED),
+        "{msgs:?}"
+    );
     // The rest of its connection: version, parameters, mission, stream groups; then a minute
     // on the ground, idle.
     let mut heard = Vec::new();

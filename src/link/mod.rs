@@ -10,21 +10,26 @@
 //! send the loop), `peers` (the link table: what arrives delivered to the core, what the core
 //! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
 //! clock), `persist` (the state folder: restored, saved, a failed save told to the GCS),
-//! `physics` (ArduPilot's JSON physics: a lockstep loop of its own, one reply per servo packet).
+//! `physics` (ArduPilot's JSON physics: a lockstep loop of its own, one reply per servo packet),
+//! `camera` and `photos` (the camera component's edge: photos rendered and written by a worker
+//! thread, video capture handed to a sink, the photos folder's free space).
 //! `start` restores and binds (its `StartReport` is the banner's), `Link::run` below is the
 //! loop; each part of a turn is a method of `Running`. An endpoint of a new kind is a file of
 //! its own, bound in `bind` (which adds its `Bound` line to the report), with an `Inbound`
 //! variant if it hears anything.
 
+mod camera;
 mod endpoint;
 mod inbound;
 mod pacer;
 mod peers;
 mod persist;
+mod photos;
 pub mod physics;
 mod tcp;
 mod udp;
 
+pub use camera::VideoCaptureSink;
 pub use endpoint::{Bound, Direction, Endpoint, Speedup};
 pub use persist::{KeyOrigin, Restored, SAVE_WARNING_EVERY};
 
@@ -37,6 +42,7 @@ use tokio::sync::mpsc;
 use crate::log_files::{LOGS_DIR, VehicleLogs};
 use crate::mavlink::MavlinkVehicle;
 use crate::mavlink::codec::Frame;
+use crate::mavlink::{CameraSetup, VideoStream};
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
 use crate::sim::SimVehicle;
 use crate::vehicle::Severity;
@@ -80,12 +86,22 @@ pub struct RunOptions {
     pub signing_file: Option<std::path::PathBuf>,
     /// Where the DataFlash logs go (the state folder's `logs/`).
     pub logs_dir: Option<std::path::PathBuf>,
+    /// Where the camera's photos go (the state folder's `photos/`; a recording's own
+    /// `photos/` while recording). None: photos are refused.
+    pub photos_dir: Option<std::path::PathBuf>,
+    /// The video streams the camera component announces (VIDEO_STREAM_INFORMATION).
+    pub video_streams: Vec<VideoStream>,
+    /// Where MAV_CMD_VIDEO_START_CAPTURE records (None: the camera refuses it, UNSUPPORTED).
+    pub video_capture: Option<Box<dyn VideoCaptureSink>>,
     /// Set to end the run cleanly.
     pub stop: Arc<Stop>,
     /// The training session's end ends the run (`--exit-at-end`, for scripts); otherwise the
     /// debrief is written and the vehicle runs on until stopped.
     pub exit_at_end: bool,
 }
+
+/// The photos' folder, in the state folder and in a recording's.
+pub const PHOTOS_DIR: &str = "photos";
 
 /// Frames handled per loop turn before the simulation steps again.
 const FRAMES_PER_TURN: usize = 2000;
@@ -115,10 +131,15 @@ pub struct Link {
 /// link is up, so a failed start leaves no folder).
 pub async fn start(
     mut vehicle: SimVehicle,
-    options: RunOptions,
+    mut options: RunOptions,
     recording: Option<RecordPlan>,
 ) -> std::io::Result<Link> {
     let mut core = MavlinkVehicle::new(options.unix_epoch_us);
+    let video = options.video_capture.take();
+    core.set_camera(CameraSetup {
+        streams: options.video_streams.clone(),
+        video_capture: video.is_some(),
+    });
     let restored = persist::restore(&options, &mut core, &mut vehicle)?;
     let (tx, rx) = mpsc::channel::<Inbound>(CHANNEL);
     let (peers, endpoints) = bind(&options, &mut core, tx).await?;
@@ -126,6 +147,12 @@ pub async fn start(
     let log_dirs = options.logs_dir.iter().cloned();
     let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
     let logs = VehicleLogs::new(log_dirs.collect(), &vehicle);
+    let photos_dir = match &recording {
+        Some(plan) => Some(plan.dir.join(PHOTOS_DIR)),
+        None => options.photos_dir.clone(),
+    };
+    let camera = camera::CameraEdge::start(photos_dir, video)?;
+    camera.measure_storage(&mut core);
     // Every link is up: only now does a recording start (a failed start leaves no folder).
     let recorder = match recording {
         Some(plan) => Some(
@@ -141,6 +168,7 @@ pub async fn start(
             peers,
             recorder,
             logs,
+            camera,
             failed_saves: FailedSaves::default(),
         },
         rx,
@@ -276,6 +304,7 @@ struct Running {
     recorder: Option<Recorder>,
     failed_saves: FailedSaves,
     logs: VehicleLogs,
+    camera: camera::CameraEdge,
 }
 
 impl Running {
@@ -295,7 +324,10 @@ impl Running {
         }
     }
 
+    /// The camera's requests carried out and its photos reported, then everything queued out.
     fn flush(&mut self) {
+        let sysid = self.vehicle.autopilot().sysid();
+        self.camera.serve(&mut self.core, sysid);
         let now = self.vehicle.time();
         self.peers.flush(&mut self.core, &mut self.recorder, now);
     }
@@ -392,6 +424,7 @@ impl Running {
             sim / wall.max(1e-9)
         );
         self.peers.forget_silent(Instant::now(), &mut self.core);
+        self.camera.measure_storage(&mut self.core);
     }
 
     /// 4. Waits for the next step, a frame (handled at once) or a stop.

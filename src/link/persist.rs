@@ -178,6 +178,9 @@ mod tests {
             accept_unsigned: Vec::new(),
             signing_file: Some(blocked.join("signing.toml")),
             logs_dir: None,
+            photos_dir: None,
+            video_streams: Vec::new(),
+            video_capture: None,
             stop: Default::default(),
             exit_at_end: false,
         };

@@ -20,6 +20,10 @@ pub mod tlog;
 
 pub use endpoint::{MavlinkVehicle, Outgoing};
 pub use outbox::LinkId;
+/// The camera component's plain data: its streams, what it asks of the edge, what comes back.
+pub use services::camera::{
+    CAMERA_COMPONENT, CameraRequest, CameraSetup, PhotoRequest, PhotoResult, Storage, VideoStream,
+};
 /// The log protocol's view of the vehicle's logs, which the edge implements over its files.
 pub use services::logs::{LOG_DATA_LEN, LogInfo, LogStore, Read as LogRead};
 /// A mission item as the wire carried it (what DataFlash CMD rows log), and the autopilot's

@@ -12,10 +12,13 @@
 //! - `physics`: `physics`'s options → a `PhysicsPlan` (the UDP port ArduPilot sends to, the
 //!   shots file), then `prepare_physics` → the world at the scenario's start and the
 //!   recording's plan.
+//! - `camera`: the video streams the camera component announces, from the camera parameters
+//!   (stand-in until the `--video` plan decides them).
 //! - `commands`: the other subcommands' work (a scenario flown into a folder, a sweep planned,
 //!   a parameter set checked or tabulated).
 
 pub mod banner;
+pub mod camera;
 pub mod commands;
 pub mod exposure;
 pub mod frames;

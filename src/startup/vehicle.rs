@@ -180,6 +180,11 @@ impl StateDir {
         self.0.join(crate::log_files::LOGS_DIR)
     }
 
+    /// The camera's photos (`link::PHOTOS_DIR`).
+    pub fn photos_dir(&self) -> PathBuf {
+        self.0.join(crate::link::PHOTOS_DIR)
+    }
+
     /// `--wipe`: forgets everything saved — the parameters, the mission and the signing key —
     /// as ArduPilot's `-w` wipes its whole storage, where its key lives. Anything else in the
     /// folder (logs) stays.
@@ -442,6 +447,9 @@ pub fn prepare(
         accept_unsigned: plan.accept_unsigned,
         signing_file: Some(plan.state.signing_file()),
         logs_dir: Some(plan.state.logs_dir()),
+        photos_dir: Some(plan.state.photos_dir()),
+        video_streams: super::camera::streams(&vehicle.config().camera),
+        video_capture: None,
         stop: Arc::new(Stop::default()),
         exit_at_end: plan.exit_at_end,
     };

@@ -6,6 +6,9 @@
 use crate::mavlink::identity::AUTOPILOT_COMPONENT;
 use crate::mavlink::outbox::{LinkId, Outbox};
 use crate::mavlink::services::announcements::Announcements;
+use crate::mavlink::services::camera::{
+    CAMERA_COMPONENT, CameraRequest, CameraService, CameraSetup, PhotoResult, Storage,
+};
 use crate::mavlink::services::command::autopilot::AutopilotCommands;
 use crate::mavlink::services::logs::{LogService, LogStore};
 use crate::mavlink::services::mission::MissionService;
@@ -31,6 +34,8 @@ pub struct MavlinkVehicle {
     signing: SigningService,
     announcements: Announcements,
     logs: LogService,
+    /// The camera component (100), once `set_camera` gave it its streams.
+    camera: Option<CameraService>,
 }
 
 impl MavlinkVehicle {
@@ -46,6 +51,7 @@ impl MavlinkVehicle {
             signing: SigningService::default(),
             announcements: Announcements::default(),
             logs: LogService::default(),
+            camera: None,
         }
     }
 
@@ -58,6 +64,51 @@ impl MavlinkVehicle {
         self.announcements.state_changes(v, &mut out);
         self.missions.poll(v, &mut out);
         self.streams.poll(self.links.keys().copied(), v, &mut out);
+        if let Some(camera) = self.camera.as_mut() {
+            let mut from_camera = out.with_component(CAMERA_COMPONENT);
+            camera.poll(v, self.streams.scale(), &mut from_camera);
+            out.append(from_camera);
+        }
+        self.send(out);
+    }
+
+    /// The camera component (100) with `setup`'s streams: its HEARTBEAT on every link from the
+    /// next `poll`, its protocol answered (`services::camera`).
+    pub fn set_camera(&mut self, setup: CameraSetup) {
+        let epoch = self.streams.unix_epoch_us();
+        self.camera = Some(CameraService::new(setup, epoch));
+    }
+
+    /// What the camera asks of the I/O edge (photos to render and write, video to record).
+    pub fn take_camera_requests(&mut self) -> Vec<CameraRequest> {
+        self.camera
+            .as_mut()
+            .map(CameraService::take_requests)
+            .unwrap_or_default()
+    }
+
+    /// The edge wrote photo `index` (its file:// URL) or could not (why).
+    pub fn photo_done(&mut self, index: u32, result: PhotoResult, sysid: u8) {
+        let mut out = Outbox::new(sysid, CAMERA_COMPONENT);
+        if let Some(camera) = self.camera.as_mut() {
+            camera.photo_done(index, result, &mut out);
+        }
+        self.send(out);
+    }
+
+    /// The photos folder's filesystem as the edge measured it (None: none usable).
+    pub fn set_camera_storage(&mut self, storage: Option<Storage>) {
+        if let Some(camera) = self.camera.as_mut() {
+            camera.set_storage(storage);
+        }
+    }
+
+    /// The video capture sink refused a start or stop: the GCS hears why.
+    pub fn video_capture_failed(&mut self, why: &str, sysid: u8) {
+        let mut out = Outbox::new(sysid, CAMERA_COMPONENT);
+        if let Some(camera) = self.camera.as_mut() {
+            camera.video_capture_failed(why, &mut out);
+        }
         self.send(out);
     }
 

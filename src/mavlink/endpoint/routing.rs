@@ -11,6 +11,7 @@ use crate::mavlink::codec::Frame;
 use crate::mavlink::dialect::MavMessage;
 use crate::mavlink::identity::AUTOPILOT_COMPONENT;
 use crate::mavlink::outbox::{LinkId, Outbox, Peer};
+use crate::mavlink::services::camera::CAMERA_COMPONENT;
 use crate::mavlink::services::command::Command;
 use crate::mavlink::services::mission::UnknownItem;
 use crate::mavlink::services::{ftp, guided, params, timesync};
@@ -23,7 +24,8 @@ impl MavlinkVehicle {
         let state = self.links.entry(link).or_default();
         state.last_heard = Some(v.time());
         let info = state.info;
-        if frame.system_id == sysid && frame.component_id == AUTOPILOT_COMPONENT {
+        let ours = [AUTOPILOT_COMPONENT, CAMERA_COMPONENT];
+        if frame.system_id == sysid && ours.contains(&frame.component_id) {
             return; // our own traffic looped back
         }
         if !self.signing.allows(frame, info) {
@@ -58,7 +60,14 @@ impl MavlinkVehicle {
         let ours = |system: u8| system == 0 || system == sysid;
         let to_autopilot =
             |system, component| addressed(sysid, AUTOPILOT_COMPONENT, system, component);
+        let to_camera = |system, component| ours(system) && component == CAMERA_COMPONENT;
         match msg {
+            M::COMMAND_LONG(c) if to_camera(c.target_system, c.target_component) => {
+                self.camera_command(peer, Command::from_long(c), v, out)
+            }
+            M::COMMAND_INT(c) if to_camera(c.target_system, c.target_component) => {
+                self.camera_command(peer, Command::from_int(c), v, out)
+            }
             M::COMMAND_LONG(c) if to_autopilot(c.target_system, c.target_component) => {
                 let cmd = Command::from_long(c);
                 self.commands.command(peer, cmd, v, &mut self.streams, out);
@@ -165,13 +174,27 @@ impl MavlinkVehicle {
         let to_autopilot =
             |(system, component)| addressed(sysid, AUTOPILOT_COMPONENT, system, component);
         if let Some((cmd, target)) = Command::from_raw(frame.message_id, &frame.payload) {
-            if to_autopilot(target) {
+            if target.1 == CAMERA_COMPONENT && (target.0 == 0 || target.0 == sysid) {
+                self.camera_command(peer, cmd, v, out);
+            } else if to_autopilot(target) {
                 self.commands.command(peer, cmd, v, &mut self.streams, out);
             }
         } else if let Some(item) = UnknownItem::read(frame)
             && to_autopilot(item.target)
         {
             self.missions.unknown_item(peer, item, v, out);
+        }
+    }
+}
+
+impl MavlinkVehicle {
+    /// A command for the camera component (none without a camera: nothing answers), answered
+    /// from the camera's id.
+    fn camera_command(&mut self, peer: Peer, cmd: Command, v: &SimVehicle, out: &mut Outbox) {
+        if let Some(camera) = self.camera.as_mut() {
+            let mut from_camera = out.with_component(CAMERA_COMPONENT);
+            camera.command(peer, cmd, v, &mut from_camera);
+            out.append(from_camera);
         }
     }
 }

@@ -12,6 +12,7 @@
 use crate::vehicle::Refusal;
 
 pub mod announcements;
+pub mod camera;
 pub mod command;
 pub mod ftp;
 pub mod guided;

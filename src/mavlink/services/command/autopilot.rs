@@ -12,6 +12,7 @@ use crate::mavlink::dialect::*;
 use crate::mavlink::failure::{Refused, apply as inject};
 use crate::mavlink::identity::mode_from_arducopter_number;
 use crate::mavlink::outbox::{LinkId, Outbox, Peer};
+use crate::mavlink::services::camera::CAMERA_MESSAGES;
 use crate::mavlink::services::streams::StreamService;
 use crate::mavlink::services::{finite, guided};
 use crate::mavlink::telemetry;
@@ -108,6 +109,8 @@ fn execute(
         C::MAV_CMD_DO_CHANGE_SPEED => change_speed(c, v),
         C::MAV_CMD_CONDITION_YAW => condition_yaw(c, v),
         C::MAV_CMD_DO_SET_HOME => set_home(c, v),
+        // The autopilot is no camera: QGroundControl probes it too and must hear so.
+        C::MAV_CMD_REQUEST_MESSAGE if CAMERA_MESSAGES.contains(&(p[0] as u32)) => UNSUPPORTED,
         C::MAV_CMD_REQUEST_MESSAGE => streams.request_message(link, p[0], v, out),
         C::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES => {
             reply(link, telemetry::autopilot_version(v), out)

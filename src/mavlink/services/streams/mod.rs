@@ -59,6 +59,16 @@ impl StreamService {
         };
     }
 
+    /// How many times the default intervals are stretched now (1 up to 10×, then speedup/10).
+    pub fn scale(&self) -> u64 {
+        self.scale
+    }
+
+    /// The wall clock's Unix time at simulated zero, µs.
+    pub fn unix_epoch_us(&self) -> u64 {
+        self.unix_epoch_us
+    }
+
     /// A link that is gone: a new one under its id starts from the defaults.
     pub fn forget(&mut self, link: LinkId) {
         self.schedules.remove(&link);
