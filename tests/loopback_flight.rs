@@ -97,7 +97,7 @@ impl Gcs {
             while let Some(m) = self.pending.pop_front() {
                 match &m {
                     MavMessage::LOCAL_POSITION_NED(p) => self.local = Some(p.clone()),
-                    MavMessage::HEARTBEAT(h) => {
+                    MavMessage::HEARTBEAT(h) if common::sitl::from_autopilot(h) => {
                         self.armed = h
                             .base_mode
                             .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)
@@ -378,7 +378,7 @@ fn guided_flight_over_tcp_with_parameters_surviving_a_restart() {
         g.command(MavCmd::MAV_CMD_NAV_LAND, [0.0; 7]),
         MavResult::MAV_RESULT_ACCEPTED
     );
-    let landed = g.wait(15.0, |m| matches!(m, MavMessage::HEARTBEAT(h) if !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)));
+    let landed = g.wait(15.0, |m| matches!(m, MavMessage::HEARTBEAT(h) if common::sitl::from_autopilot(h) && !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED)));
     assert!(
         landed.is_some(),
         "did not land and disarm: at {}",

@@ -1349,7 +1349,7 @@ fn run_socket_share(inputs: &[Input], seed: u64, keyed: bool) -> SocketReport {
     }
     let disarmed = udp_wait(&gcs, Duration::from_secs(3), |m| {
         matches!(m, MavMessage::HEARTBEAT(h)
-            if !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
+            if common::sitl::from_autopilot(h) && !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
     });
     report.memory_end = Memory::now(Some(pid));
     stop.store(true, Ordering::Relaxed);

@@ -135,7 +135,7 @@ fn udp_out_udp_listen_and_tcp_clients_at_once_survive_a_flood() {
     assert!(udp_wait(
         &client,
         Duration::from_secs(3),
-        |m| matches!(m, MavMessage::HEARTBEAT(h) if !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
+        |m| matches!(m, MavMessage::HEARTBEAT(h) if common::sitl::from_autopilot(h) && !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
     ));
 }
 

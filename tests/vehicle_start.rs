@@ -431,7 +431,7 @@ fn a_training_sessions_end_writes_the_debrief_and_leaves_the_vehicle_running() {
     assert!(until_answered(&c, &version_request(), 10, is_version_ack));
     assert!(udp_wait(&c, Duration::from_secs(5), |m| {
         matches!(m, MavMessage::HEARTBEAT(h)
-            if !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
+            if common::sitl::from_autopilot(h) && !h.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED))
     }));
     let written = std::fs::read(dir.join("debrief.json")).unwrap();
     let (status, _) = started.terminate();

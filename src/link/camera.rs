@@ -85,14 +85,20 @@ impl CameraEdge {
     }
 }
 
-/// The filesystem `dir` is (or will be) on: its size and the space free to us.
+/// The filesystem `dir` is (or will be) on: its size and the space free to us. None when
+/// `dir` cannot hold photos: something else is in its place, or the folder it would be made
+/// in is not writable.
 pub fn storage_of(dir: &Path) -> Option<Storage> {
+    if dir.exists() && !dir.is_dir() {
+        return None;
+    }
     let existing = dir.ancestors().find(|p| p.is_dir())?;
     filesystem(existing)
 }
 
 #[cfg(unix)]
 fn filesystem(dir: &Path) -> Option<Storage> {
+    rustix::fs::access(dir, rustix::fs::Access::WRITE_OK).ok()?;
     let s = rustix::fs::statvfs(dir).ok()?;
     Some(Storage {
         total_bytes: s.f_blocks.saturating_mul(s.f_frsize),

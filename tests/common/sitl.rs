@@ -9,6 +9,12 @@ use std::time::{Duration, Instant};
 use firedrone_sitl::mavlink::codec::split_datagram;
 use firedrone_sitl::mavlink::dialect::*;
 
+/// Whether `h` is the autopilot's HEARTBEAT (component 1), not the camera's (component 100,
+/// MAV_AUTOPILOT_INVALID): a decoded message no longer says which component sent it.
+pub fn from_autopilot(h: &HEARTBEAT_DATA) -> bool {
+    h.autopilot == MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA
+}
+
 /// Kills the simulator when dropped, so a failing test leaves no process behind.
 pub struct Sitl(pub Child);
 

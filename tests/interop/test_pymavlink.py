@@ -124,7 +124,7 @@ def test_udpin_vehicle_sends_first(sitl):
     hb = None
     while time.monotonic() < deadline and hb is None:
         m = c.conn.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
-        if m is not None:
+        if m is not None and m.get_srcComponent() == 1:  # not the camera's (100)
             hb = m
     assert hb is not None, "no HEARTBEAT on the --out port within 5 s (client had sent nothing)"
     check_heartbeat(hb)

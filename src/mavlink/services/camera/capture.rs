@@ -72,8 +72,9 @@ pub struct Capture {
     /// Photos asked of the edge, oldest first, each as its CAMERA_IMAGE_CAPTURED will say.
     in_flight: VecDeque<CAMERA_IMAGE_CAPTURED_DATA>,
     next_index: u32,
-    /// Photos written (CAMERA_CAPTURE_STATUS's image_count).
-    written: u32,
+    /// Photos reported, written or not (CAMERA_CAPTURE_STATUS's image_count: the next
+    /// photo's index, as MAVSDK counts on to ask for a CAMERA_IMAGE_CAPTURED it missed).
+    reported: u32,
 }
 
 impl Capture {
@@ -142,14 +143,12 @@ impl Capture {
     }
 
     /// The edge's report of photo `index`: its CAMERA_IMAGE_CAPTURED (None: not one of ours).
-    pub fn finish(&mut self, index: u32, written: bool) -> Option<CAMERA_IMAGE_CAPTURED_DATA> {
+    pub fn finish(&mut self, index: u32) -> Option<CAMERA_IMAGE_CAPTURED_DATA> {
         let at = self
             .in_flight
             .iter()
             .position(|t| t.image_index == index as i32)?;
-        if written {
-            self.written += 1;
-        }
+        self.reported += 1;
         self.in_flight.remove(at)
     }
 
@@ -169,7 +168,7 @@ impl Capture {
         self.interval.map_or(0.0, |i| i.every_us as f32 * 1e-6)
     }
 
-    pub fn written(&self) -> u32 {
-        self.written
+    pub fn reported(&self) -> u32 {
+        self.reported
     }
 }

@@ -132,6 +132,13 @@ fn send_message(
         VIDEO_STREAM_STATUS_DATA::ID => streams(cam, which)?
             .map(messages::video_stream_status)
             .collect(),
+        CAMERA_IMAGE_CAPTURED_DATA::ID => {
+            let photo = cam.captured.iter().find(|c| c.image_index as f64 == which);
+            let Some(photo) = photo else {
+                return Err(Refusal(format!("Camera: no photo {which} kept")).into());
+            };
+            vec![MavMessage::CAMERA_IMAGE_CAPTURED(photo.clone())]
+        }
         HEARTBEAT_DATA::ID => vec![messages::heartbeat()],
         _ => {
             return Err(No(

@@ -11,6 +11,8 @@
 //! Only commands addressed to component 100 itself come here: a broadcast (component 0) is the
 //! autopilot's, so a script never gets two COMMAND_ACKs for one command.
 
+use std::collections::VecDeque;
+
 use crate::camera::{CameraConfig, Site, Snapshot};
 use crate::mavlink::dialect::{
     CAMERA_CAPTURE_STATUS_DATA, CAMERA_IMAGE_CAPTURED_DATA, CAMERA_INFORMATION_DATA,
@@ -109,6 +111,8 @@ pub type PhotoResult = Result<String, String>;
 
 /// Requests waiting for the edge, at most (it takes them every turn).
 const MAX_REQUESTS: usize = 16;
+/// CAMERA_IMAGE_CAPTURED messages kept to be asked for again.
+const KEPT_CAPTURES: usize = 32;
 
 #[derive(Debug)]
 pub struct CameraService {
@@ -121,6 +125,9 @@ pub struct CameraService {
     /// Since when video is being recorded.
     recording_since: Option<SimTime>,
     requests: Vec<CameraRequest>,
+    /// The last photos' CAMERA_IMAGE_CAPTURED, for a client that missed one (REQUEST_MESSAGE
+    /// 263 with its index, as MAVSDK asks).
+    captured: VecDeque<CAMERA_IMAGE_CAPTURED_DATA>,
     unix_epoch_us: u64,
 }
 
@@ -137,6 +144,7 @@ impl CameraService {
             storage: None,
             recording_since: None,
             requests: Vec::new(),
+            captured: VecDeque::new(),
             unix_epoch_us,
         }
     }
@@ -175,7 +183,7 @@ impl CameraService {
             Ok(url) => messages::file_url(url),
             Err(_) => None,
         };
-        let Some(mut captured) = self.capture.finish(index, url.is_some()) else {
+        let Some(mut captured) = self.capture.finish(index) else {
             return;
         };
         match (result, url) {
@@ -189,6 +197,10 @@ impl CameraService {
             ),
             (Err(why), _) => out.text(Severity::Warning, format!("Photo {index}: {why}")),
         }
+        if self.captured.len() >= KEPT_CAPTURES {
+            self.captured.pop_front();
+        }
+        self.captured.push_back(captured.clone());
         out.broadcast(MavMessage::CAMERA_IMAGE_CAPTURED(captured));
     }
 
@@ -231,7 +243,7 @@ impl CameraService {
             messages::CaptureStatus {
                 image_status: self.capture.image_status(),
                 image_interval_s: self.capture.interval_s(),
-                image_count: self.capture.written(),
+                image_count: self.capture.reported(),
                 recording_ms,
                 available_bytes: self.storage.map(|s| s.available_bytes),
             },

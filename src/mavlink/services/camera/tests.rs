@@ -362,7 +362,7 @@ fn a_single_photo_is_asked_of_the_edge_and_reported_when_written() {
     assert_eq!((c.lat / 10_000_000, c.lon / 10_000_000), (-35, 149));
     let norm: f32 = c.q.iter().map(|x| x * x).sum();
     assert!((norm - 1.0).abs() < 1e-5, "{:?}", c.q);
-    assert_eq!((cam.capture.image_status(), cam.capture.written()), (0, 1));
+    assert_eq!((cam.capture.image_status(), cam.capture.reported()), (0, 1));
     // A failed write: capture_result 0 and the reason; not counted
     acked(&ask(
         &mut cam,
@@ -378,14 +378,22 @@ fn a_single_photo_is_asked_of_the_edge_and_reported_when_written() {
     assert!(
         matches!(&items[1].body, Body::Message(MavMessage::CAMERA_IMAGE_CAPTURED(c)) if c.capture_result == MavBool::MAV_BOOL_FALSE && c.image_index == 1)
     );
-    assert_eq!(cam.capture.written(), 1);
+    // counted all the same: image_count is the next index (MAVSDK asks for those it missed)
+    assert_eq!(cam.capture.reported(), 2);
+    let (_, msgs, _) = acked(&ask(&mut cam, &v, REQUEST, [263.0, 0.0, 0.0]));
+    assert!(
+        matches!(&msgs[..], [MavMessage::CAMERA_IMAGE_CAPTURED(c)] if c.image_index == 0 && c.capture_result == MavBool::MAV_BOOL_TRUE)
+    );
+    let (result, _, texts) = acked(&ask(&mut cam, &v, REQUEST, [263.0, 5.0, 0.0]));
+    assert_eq!(result, MavResult::MAV_RESULT_DENIED);
+    assert_eq!(texts, ["Camera: no photo 5 kept"]);
     // An index it never asked for is ignored
     let mut out = Outbox::new(1, CAMERA_COMPONENT);
     cam.photo_done(9, Ok("file:///x".into()), &mut out);
     assert!(out.into_items().is_empty());
 }
 
-/// Steps the vehicle `seconds` and polls the camera every 10 ms; the photos asked for, each
+/// Steps the vehicle `seconds` and polls the camera every 4 ms; the photos asked for, each
 /// reported written at once.
 fn fly(cam: &mut CameraService, v: &mut SimVehicle, seconds: f64) -> Vec<(u32, u64)> {
     let mut taken = Vec::new();
@@ -424,7 +432,7 @@ fn an_interval_takes_its_count_in_simulated_time_then_stops() {
         let want = 500_000 * (n as u64 + 1);
         assert!((want..want + 10_000).contains(t), "photo {n} at {t} µs");
     }
-    assert_eq!((cam.capture.image_status(), cam.capture.written()), (0, 4));
+    assert_eq!((cam.capture.image_status(), cam.capture.reported()), (0, 4));
     // A busy interval refuses a second start; STOP ends an unlimited one
     acked(&ask(&mut cam, &v, start, [0.0, 1.0, 0.0]));
     let (result, _, texts) = acked(&ask(&mut cam, &v, start, [0.0, 1.0, 1.0]));
