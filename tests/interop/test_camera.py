@@ -218,7 +218,7 @@ def test_mavsdk_camera_plugin_sees_the_camera_its_stream_and_takes_a_photo(sitl)
             update = await wait_stream(
                 camera.subscribe_video_stream_info(),
                 lambda u: u.component_id == CAMERA and u.video_stream_info.settings.uri,
-                15, "the camera's video stream information")
+                30, "the camera's video stream information (MAVSDK asks every 20 s)")
             settings = update.video_stream_info.settings
             assert settings.uri == "udp://0.0.0.0:5600"
             assert (settings.horizontal_resolution_pix, settings.vertical_resolution_pix) == (

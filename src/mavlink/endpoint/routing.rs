@@ -24,8 +24,8 @@ impl MavlinkVehicle {
         let state = self.links.entry(link).or_default();
         state.last_heard = Some(v.time());
         let info = state.info;
-        let ours = [AUTOPILOT_COMPONENT, CAMERA_COMPONENT];
-        if frame.system_id == sysid && ours.contains(&frame.component_id) {
+        let own_camera = self.camera.is_some() && frame.component_id == CAMERA_COMPONENT;
+        if frame.system_id == sysid && (frame.component_id == AUTOPILOT_COMPONENT || own_camera) {
             return; // our own traffic looped back
         }
         if !self.signing.allows(frame, info) {

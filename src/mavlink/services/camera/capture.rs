@@ -31,11 +31,14 @@ pub struct Plan {
 
 /// IMAGE_START_CAPTURE's param2 (interval, s) and param3 (count: 1 single, 0 unlimited, N).
 pub fn plan(interval_s: f32, count: f32) -> Result<Plan, Refusal> {
+    // Reasons under 50 characters: one STATUSTEXT, not chunks a client may not join. The
+    // numbers as the client sent them (f32), not as f64 widens them.
+    let (shown_interval, shown_count) = (interval_s, count);
     let interval = finite(interval_s, "Photo interval")?;
     let count = finite(count, "Photo count")?;
     if count < 0.0 || count.fract() != 0.0 || count > MAX_COUNT as f64 {
         return Err(Refusal(format!(
-            "Photo: count {count} must be a whole number from 0 (until stopped) to {MAX_COUNT}"
+            "Photo: count {shown_count} not in 0..{MAX_COUNT}"
         )));
     }
     if count == 1.0 {
@@ -46,8 +49,7 @@ pub fn plan(interval_s: f32, count: f32) -> Result<Plan, Refusal> {
     }
     if !(MIN_INTERVAL_S..=MAX_INTERVAL_S).contains(&interval) {
         return Err(Refusal(format!(
-            "Photo: interval {interval} s must be {MIN_INTERVAL_S} to {MAX_INTERVAL_S} s \
-             for more than one photo"
+            "Photo: interval {shown_interval} s not in {MIN_INTERVAL_S}..{MAX_INTERVAL_S}"
         )));
     }
     Ok(Plan {
