@@ -11,7 +11,6 @@ use common::gcs::Gcs;
 use firedrone_sitl::mavlink::codec::{Frame, encode, split_datagram};
 use firedrone_sitl::mavlink::dialect::*;
 use firedrone_sitl::mavlink::{CAMERA_COMPONENT, CameraSetup, VideoStream};
-use sha2::{Digest, Sha256};
 
 const KEY: [u8; 32] = [7; 32];
 
@@ -103,20 +102,6 @@ fn warnings(msgs: &[(u8, MavMessage)]) -> Vec<String> {
         .collect()
 }
 
-/// Checks a frame's signature with `key` (as tests/signing.rs does, independently of the crate).
-fn verifies(bytes: &[u8], key: &[u8; 32]) -> bool {
-    if bytes[0] != 0xFD || bytes[2] & 1 == 0 {
-        return false;
-    }
-    let end = 12 + bytes[1] as usize;
-    let block = &bytes[end..end + 13];
-    let mut h = Sha256::new();
-    h.update(key);
-    h.update(&bytes[..end]);
-    h.update(&block[..7]);
-    h.finalize()[..6] == block[7..13]
-}
-
 #[test]
 fn the_cameras_heartbeat_is_its_own_once_a_second() {
     let mut g = with_camera();
@@ -167,8 +152,16 @@ fn the_cameras_frames_follow_the_vehicles_signing() {
         .filter(|f| f.component_id == CAMERA_COMPONENT)
         .collect();
     assert!(camera.len() >= 2, "{} camera frames", camera.len());
-    assert!(camera.iter().all(|f| verifies(&f.raw, &KEY)));
-    assert!(signed.iter().all(|f| verifies(&f.raw, &KEY)));
+    assert!(
+        camera
+            .iter()
+            .all(|f| common::gcs::signed_with(&f.raw, &KEY))
+    );
+    assert!(
+        signed
+            .iter()
+            .all(|f| common::gcs::signed_with(&f.raw, &KEY))
+    );
 }
 
 #[test]

@@ -88,20 +88,6 @@ impl SignedGcs {
     }
 }
 
-/// Checks a vehicle frame's signature with `key`, independently of the crate's code.
-fn verifies(bytes: &[u8], key: &[u8; 32]) -> bool {
-    if bytes[0] != 0xFD || bytes[2] & 1 == 0 {
-        return false;
-    }
-    let end = 12 + bytes[1] as usize;
-    let block = &bytes[end..end + 13];
-    let mut h = Sha256::new();
-    h.update(key);
-    h.update(&bytes[..end]);
-    h.update(&block[..7]);
-    h.finalize()[..6] == block[7..13]
-}
-
 #[test]
 fn keys_from_files_are_hex_or_mavproxy_passphrases() {
     let hex = "07".repeat(32);
@@ -129,7 +115,10 @@ fn a_keyed_vehicle_signs_everything_and_obeys_only_signed_commands() {
         let mut at = 0;
         while at < out.bytes.len() {
             let len = 12 + out.bytes[at + 1] as usize + 13;
-            assert!(verifies(&out.bytes[at..at + len], &KEY), "frame {frames}");
+            assert!(
+                common::gcs::signed_with(&out.bytes[at..at + len], &KEY),
+                "frame {frames}"
+            );
             at += len;
             frames += 1;
         }

@@ -392,3 +392,19 @@ macro_rules! only {
             .collect::<Vec<_>>()
     };
 }
+
+/// Whether a vehicle frame carries a valid signature with `key`, checked independently of the
+/// crate's code.
+pub fn signed_with(bytes: &[u8], key: &[u8; 32]) -> bool {
+    use sha2::Digest;
+    if bytes[0] != 0xFD || bytes[2] & 1 == 0 {
+        return false;
+    }
+    let end = 12 + bytes[1] as usize;
+    let block = &bytes[end..end + 13];
+    let mut h = sha2::Sha256::new();
+    h.update(key);
+    h.update(&bytes[..end]);
+    h.update(&block[..7]);
+    h.finalize()[..6] == block[7..13]
+}
