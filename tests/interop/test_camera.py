@@ -150,6 +150,19 @@ def test_a_photo_is_a_png_of_the_cameras_size_in_the_state_folder(sitl):
     assert (status.image_status, status.image_count) == (0, 1)
 
 
+def test_while_recording_photos_go_into_the_session_folder(sitl_factory, tmp_path):
+    session = tmp_path / "session"
+    sitl = sitl_factory(extra_args=("--record", str(session)))
+    c = sitl.tcp()
+    c.wait_heartbeat()
+    captured = acked_then(c, mavlink.MAV_CMD_IMAGE_START_CAPTURE, 0, 0, 1,
+                          until="CAMERA_IMAGE_CAPTURED")
+    path = photo_path(captured)
+    assert path.parent == (session / "photos").resolve(), path
+    assert png_size(path) == (WIDTH, HEIGHT)
+    assert not (sitl.state_dir / "photos").exists()
+
+
 @pytest.mark.sitl_speedup(4)
 def test_an_interval_takes_its_photos_in_simulated_time(sitl):
     c = sitl.tcp()
