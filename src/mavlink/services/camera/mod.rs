@@ -119,6 +119,8 @@ pub struct CameraService {
     setup: CameraSetup,
     ledger: CommandLedger,
     next_heartbeat: SimTime,
+    /// The vehicle's time at the last `poll` (it goes back when the vehicle reboots).
+    last_poll: SimTime,
     mode: CameraMode,
     capture: capture::Capture,
     storage: Option<Storage>,
@@ -139,6 +141,7 @@ impl CameraService {
             setup,
             ledger: CommandLedger::default(),
             next_heartbeat: SimTime::ZERO,
+            last_poll: SimTime::ZERO,
             mode: CameraMode::CAMERA_MODE_IMAGE,
             capture: capture::Capture::default(),
             storage: None,
@@ -162,6 +165,13 @@ impl CameraService {
     /// The HEARTBEAT when due (every `scale` s) and the interval's photos, to every link.
     pub fn poll(&mut self, v: &SimVehicle, scale: u64, out: &mut Outbox) {
         let now = v.time();
+        if now < self.last_poll {
+            // A reboot: the new vehicle's clock starts again at zero.
+            self.next_heartbeat = now;
+            self.capture.stop();
+            self.recording_since = None;
+        }
+        self.last_poll = now;
         if now >= self.next_heartbeat {
             out.broadcast(messages::heartbeat());
             self.next_heartbeat = now.after_micros(HEARTBEAT_US * scale.max(1));

@@ -499,6 +499,12 @@ fn the_heartbeat_is_the_cameras_once_a_second() {
     }
     // 10 s (the first at once)
     assert_eq!(beats, 10);
+    // A rebooted vehicle's clock starts at zero again: the heartbeat goes on at once
+    let mut rebooted = vehicle();
+    rebooted.step();
+    let mut out = Outbox::new(1, CAMERA_COMPONENT);
+    cam.poll(&rebooted, 1, &mut out);
+    assert_eq!(out.into_items().len(), 1);
 }
 
 #[test]
