@@ -11,22 +11,27 @@
 //! queued fanned out, silent peers forgotten), `pacer` (simulated time against the wall
 //! clock), `persist` (the state folder: restored, saved, a failed save told to the GCS),
 //! `physics` (ArduPilot's JSON physics: a lockstep loop of its own, one reply per servo packet),
-//! `video` (the live streams started, fed a snapshot when they ask, a recording's flight.mp4).
+//! `video` (the live streams started, fed a snapshot when they ask, a recording's flight.mp4),
+//! `camera` and `photos` (the camera component's edge: photos rendered and written by a worker
+//! thread, video capture handed to the live video's MP4 writer, the photos folder's free space).
 //! `start` restores and binds (its `StartReport` is the banner's), `Link::run` below is the
 //! loop; each part of a turn is a method of `Running`. An endpoint of a new kind is a file of
 //! its own, bound in `bind` (which adds its `Bound` line to the report), with an `Inbound`
 //! variant if it hears anything.
 
+mod camera;
 mod endpoint;
 mod inbound;
 mod pacer;
 mod peers;
 mod persist;
+mod photos;
 pub mod physics;
 mod tcp;
 mod udp;
 mod video;
 
+pub use camera::VideoCaptureSink;
 pub use endpoint::{Bound, Direction, Endpoint, Speedup};
 pub use persist::{KeyOrigin, Restored, SAVE_WARNING_EVERY};
 
@@ -37,6 +42,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 
 use crate::log_files::{LOGS_DIR, VehicleLogs};
+use crate::mavlink::CameraSetup;
 use crate::mavlink::MavlinkVehicle;
 use crate::mavlink::codec::Frame;
 use crate::record::{EndReason, Plan as RecordPlan, Recorder};
@@ -82,6 +88,9 @@ pub struct RunOptions {
     pub signing_file: Option<std::path::PathBuf>,
     /// Where the DataFlash logs go (the state folder's `logs/`).
     pub logs_dir: Option<std::path::PathBuf>,
+    /// Where the camera's photos go (the state folder's `photos/`; a recording's own
+    /// `photos/` while recording). None: photos are refused.
+    pub photos_dir: Option<std::path::PathBuf>,
     /// Set to end the run cleanly.
     pub stop: Arc<Stop>,
     /// The training session's end ends the run (`--exit-at-end`, for scripts); otherwise the
@@ -90,6 +99,9 @@ pub struct RunOptions {
     /// The live video streams (`--video`, `--thermal`); none: no video.
     pub video: crate::video::VideoPlan,
 }
+
+/// The photos' folder, in the state folder and in a recording's.
+pub const PHOTOS_DIR: &str = "photos";
 
 /// Frames handled per loop turn before the simulation steps again.
 const FRAMES_PER_TURN: usize = 2000;
@@ -130,6 +142,10 @@ pub async fn start(
     let log_dirs = options.logs_dir.iter().cloned();
     let log_dirs = log_dirs.chain(recording.as_ref().map(|plan| plan.dir.join(LOGS_DIR)));
     let logs = VehicleLogs::new(log_dirs.collect(), &vehicle);
+    let photos_dir = match &recording {
+        Some(plan) => Some(plan.dir.join(PHOTOS_DIR)),
+        None => options.photos_dir.clone(),
+    };
     // Every link is up: only now does a recording start (a failed start leaves no folder).
     let recorder = match recording {
         Some(plan) => Some(
@@ -140,10 +156,20 @@ pub async fn start(
     };
     // After the recording: a training task brings its site (what the camera films).
     let (video, video_lines) = video::start(&options.video, &vehicle)?;
+    let video = video.map(Arc::new);
     endpoints.extend(video_lines);
     if let Some(r) = &recorder {
-        video::start_capture(video.as_ref(), r.dir());
+        video::start_capture(video.as_deref(), r.dir());
     }
+    // The camera component announces the streams that run, and records the aiming one on
+    // request into the photos' folder.
+    let sink = video::capture_sink(video.as_ref(), photos_dir.clone());
+    core.set_camera(CameraSetup {
+        streams: video.as_deref().map(video::announced).unwrap_or_default(),
+        video_capture: sink.is_some(),
+    });
+    let camera = camera::CameraEdge::start(photos_dir, sink)?;
+    camera.measure_storage(&mut core);
     Ok(Link {
         running: Running {
             core,
@@ -151,6 +177,7 @@ pub async fn start(
             peers,
             recorder,
             logs,
+            camera,
             failed_saves: FailedSaves::default(),
             video,
         },
@@ -288,8 +315,10 @@ struct Running {
     recorder: Option<Recorder>,
     failed_saves: FailedSaves,
     logs: VehicleLogs,
-    /// The live video's streams, if any (they run on threads of their own).
-    video: Option<crate::video::Video>,
+    /// The live video's streams, if any (they run on threads of their own; shared with the
+    /// camera's video-capture sink).
+    video: Option<Arc<crate::video::Video>>,
+    camera: camera::CameraEdge,
 }
 
 impl Running {
@@ -309,7 +338,10 @@ impl Running {
         }
     }
 
+    /// The camera's requests carried out and its photos reported, then everything queued out.
     fn flush(&mut self) {
+        let sysid = self.vehicle.autopilot().sysid();
+        self.camera.serve(&mut self.core, sysid);
         let now = self.vehicle.time();
         self.peers.flush(&mut self.core, &mut self.recorder, now);
     }
@@ -343,7 +375,7 @@ impl Running {
 
     /// 2b. A snapshot for a video stream that asked for one (one flag's load otherwise).
     fn feed_video(&self) {
-        video::feed(self.video.as_ref(), &self.vehicle);
+        video::feed(self.video.as_deref(), &self.vehicle);
     }
 
     /// The core's telemetry for the new time and the log protocol's answers, out; the logs
@@ -411,6 +443,7 @@ impl Running {
             sim / wall.max(1e-9)
         );
         self.peers.forget_silent(Instant::now(), &mut self.core);
+        self.camera.measure_storage(&mut self.core);
     }
 
     /// 4. Waits for the next step, a frame (handled at once) or a stop.
@@ -435,7 +468,7 @@ impl Running {
         let Some(r) = self.recorder.take() else {
             return;
         };
-        video::stop_capture(self.video.as_ref());
+        video::stop_capture(self.video.as_deref());
         let dir = std::path::absolute(r.dir()).unwrap_or_else(|_| r.dir().to_path_buf());
         let headline = match end {
             EndReason::SessionOver => "Training session over",

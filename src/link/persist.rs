@@ -178,6 +178,7 @@ mod tests {
             accept_unsigned: Vec::new(),
             signing_file: Some(blocked.join("signing.toml")),
             logs_dir: None,
+            photos_dir: None,
             stop: Default::default(),
             exit_at_end: false,
             video: Default::default(),

@@ -2,9 +2,13 @@
 //! (a banner line per destination), a snapshot handed over when a stream asks for one, and a
 //! recorded session's `flight.mp4` captured from its start to its end.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
+use super::camera::VideoCaptureSink;
+use super::photos::highest_numbered;
 use super::{Bound, Direction};
+use crate::mavlink::VideoStream;
 use crate::params::Key;
 use crate::record::VIDEO;
 use crate::sim::SimVehicle;
@@ -81,6 +85,85 @@ pub(super) fn stop_capture(video: Option<&Video>) {
                 s.bytes
             ),
             Err(e) => tracing::warn!("the session's video: {e}"),
+        }
+    }
+}
+
+/// The running streams as the camera component announces them (VIDEO_STREAM_INFORMATION):
+/// ids from 1 in the plan's order, the URI QGroundControl listens on (`udp://0.0.0.0:PORT`,
+/// the first destination's port).
+pub(super) fn announced(video: &Video) -> Vec<VideoStream> {
+    (1..)
+        .zip(video.streams())
+        .map(|(id, info)| VideoStream {
+            id,
+            name: info.kind.name().into(),
+            uri: format!("udp://0.0.0.0:{}", info.port),
+            width: u16::try_from(info.width_px).unwrap_or(u16::MAX),
+            height: u16::try_from(info.height_px).unwrap_or(u16::MAX),
+            fps: info.fps as f32,
+            bitrate_bps: info.bitrate_bps,
+            hfov_deg: info.hfov_deg.round() as u16,
+            thermal: info.thermal,
+            running: true,
+        })
+        .collect()
+}
+
+/// Where MAV_CMD_VIDEO_START_CAPTURE records: the aiming stream's MP4 writer, into `dir`'s
+/// next `video-NNNN.mp4`. None without video or without a folder.
+pub(super) fn capture_sink(
+    video: Option<&Arc<Video>>,
+    dir: Option<PathBuf>,
+) -> Option<Box<dyn VideoCaptureSink>> {
+    Some(Box::new(CommandedCapture {
+        video: Arc::clone(video?),
+        dir: dir?,
+        file: None,
+    }))
+}
+
+/// A capture started by command (a recorded session's `flight.mp4` is not one: a stop by
+/// command leaves it running).
+struct CommandedCapture {
+    video: Arc<Video>,
+    dir: PathBuf,
+    file: Option<PathBuf>,
+}
+
+impl VideoCaptureSink for CommandedCapture {
+    fn start(&mut self, stream_id: u8) -> Result<(), String> {
+        if stream_id > 1 {
+            return Err(format!("stream {stream_id}: only 1 is recorded"));
+        }
+        if self.video.is_capturing() {
+            return Err("already recording".into());
+        }
+        std::fs::create_dir_all(&self.dir).map_err(|e| format!("storage: {}", e.kind()))?;
+        let number = highest_numbered(&self.dir, "video-", ".mp4") + 1;
+        let path = self.dir.join(format!("video-{number:04}.mp4"));
+        self.video
+            .start_capture(&path)
+            .map_err(|e| format!("video: {}", e.reason))?;
+        self.file = Some(path);
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), String> {
+        if self.file.take().is_none() {
+            return Err("not recording".into());
+        }
+        match self.video.stop_capture() {
+            Ok(s) => {
+                tracing::info!(
+                    "{}: {} frames, {:.1} s",
+                    s.path.display(),
+                    s.frames,
+                    s.duration_s
+                );
+                Ok(())
+            }
+            Err(e) => Err(format!("video: {}", e.reason)),
         }
     }
 }

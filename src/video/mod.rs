@@ -71,6 +71,8 @@ pub struct StreamInfo {
     pub kind: StreamKind,
     /// Where it goes, as QGroundControl parses a stream URI: `udp://HOST:PORT`.
     pub uris: Vec<String>,
+    /// The first destination's port (where the GCS listens).
+    pub port: u16,
     pub width_px: u32,
     pub height_px: u32,
     pub fps: f64,
@@ -117,6 +119,10 @@ impl Video {
                     .iter()
                     .map(|d| format!("udp://{d}"))
                     .collect(),
+                port: stream
+                    .destinations
+                    .first()
+                    .map_or(QGC_VIDEO_PORT, |d| d.port()),
                 width_px: config.width_px,
                 height_px: config.height_px,
                 fps: config.fps,
