@@ -134,7 +134,10 @@ impl Worker {
         let period = Duration::from_secs_f64(1.0 / config.fps);
         let thread = std::thread::Builder::new()
             .name(format!("video-{}", kind.name().to_lowercase()))
-            .spawn(move || stream.run(period))
+            .spawn(move || {
+                yield_to_the_simulation();
+                stream.run(period)
+            })
             .map_err(|e| format!("the {} stream's thread: {e}", kind.name()))?;
         Ok(Self {
             feed,
@@ -148,6 +151,23 @@ impl Worker {
         self.feed.arrived.notify_one();
         if let Some(t) = self.thread.take() {
             let _ = t.join();
+        }
+    }
+}
+
+/// How much nicer than the simulation a video thread is (Linux nice values are per thread):
+/// on a busy machine the scheduler then runs the simulation loop and the links first, so the
+/// video costs them little (its frames are skipped instead).
+const VIDEO_NICENESS: i32 = 5;
+
+/// Lowers the calling thread's priority by `VIDEO_NICENESS` (where the OS allows it).
+fn yield_to_the_simulation() {
+    #[cfg(target_os = "linux")]
+    {
+        let tid = rustix::thread::gettid();
+        let now = rustix::process::getpriority_process(Some(tid)).unwrap_or(0);
+        if let Err(e) = rustix::process::setpriority_process(Some(tid), now + VIDEO_NICENESS) {
+            tracing::debug!("video: the thread's priority stays: {e}");
         }
     }
 }

@@ -234,9 +234,10 @@ def test_without_live_video_no_stream_is_announced_and_recording_is_refused(sitl
 
 def test_video_capture_by_command_writes_an_mp4_of_the_stream(sitl_factory):
     import json
+    import os
     import shutil
     import subprocess
-    if shutil.which("ffprobe") is None:
+    if shutil.which("ffprobe") is None and not os.environ.get("CI"):
         pytest.skip("ffprobe (Debian's ffmpeg) is not installed")
     sitl, _ = with_video(sitl_factory)
     c = sitl.tcp()

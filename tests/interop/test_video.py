@@ -20,6 +20,7 @@ import json
 import math
 import random
 import re
+import os
 import shutil
 import signal
 import socket
@@ -35,8 +36,11 @@ from pymavlink import mavutil
 from conftest import free_port
 
 mavlink = mavutil.mavlink
+# Skipped on a developer's machine without them; in CI (.ci/run installs them) a missing tool
+# fails the tests instead.
 pytestmark = pytest.mark.skipif(
-    shutil.which("gst-launch-1.0") is None or shutil.which("ffprobe") is None,
+    (shutil.which("gst-launch-1.0") is None or shutil.which("ffprobe") is None)
+    and not os.environ.get("CI"),
     reason="needs GStreamer (gstreamer1.0-tools, -plugins-good, -plugins-bad, -libav) and ffmpeg",
 )
 
