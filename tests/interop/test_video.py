@@ -18,9 +18,9 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import random
 import re
-import os
 import shutil
 import signal
 import socket
