@@ -11,8 +11,8 @@ use crate::mavlink::{CameraRequest, Storage};
 use super::photos::Photographer;
 
 /// Where MAV_CMD_VIDEO_START_CAPTURE / STOP end up: the video stream's recorder (an MP4
-/// writer, `link::video::capture_sink`), made at start when video runs; without one the camera answers
-/// VIDEO_START_CAPTURE with UNSUPPORTED.
+/// writer, `link::video::capture_sink`), made at start when video runs; without one the
+/// camera answers VIDEO_START_CAPTURE with UNSUPPORTED.
 pub trait VideoCaptureSink: Send {
     /// Start recording stream `stream_id`; why not, if it cannot.
     fn start(&mut self, stream_id: u8) -> Result<(), String>;
