@@ -1,6 +1,7 @@
 //! Speed of one camera frame on the paper's site at the launch moment (the window and the
 //! fire ahead, smoke, a rocket in flight): 640×360 and 1280×720, with and without the HUD,
-//! visible and thermal. One core. Run: cargo bench --bench camera
+//! visible and thermal; and hovering 32 m over home facing north, the lower half of the
+//! picture open ground (the costliest view in flight). One core. Run: cargo bench --bench camera
 
 use std::hint::black_box;
 
@@ -11,7 +12,7 @@ use firedrone_sitl::camera::{
 use firedrone_sitl::dynamics::Shot;
 use firedrone_sitl::frames::{PaperEuler, attitude_from_paper_euler, frd_from_paper_body};
 use firedrone_sitl::time::SimTime;
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 #[path = "../tests/common/paper_site.rs"]
 mod paper_site;
@@ -52,9 +53,33 @@ fn launch_moment(site: &Site) -> Snapshot {
     s
 }
 
+/// Hovering level 32 m over home facing north: ground below the horizon, sky above.
+fn over_open_ground() -> Snapshot {
+    let mut s = Snapshot::new(
+        SimTime::from_micros(20_000_000),
+        1,
+        Vector3::new(0.0, 0.0, -32.0),
+        UnitQuaternion::identity(),
+    );
+    s.hud = HudData {
+        mode: "GUIDED".into(),
+        altitude_m: 32.0,
+        heading_deg: 0.0,
+        ..HudData::default()
+    };
+    s
+}
+
 fn frames(c: &mut Criterion) {
     let site = paper_site();
     let snapshot = launch_moment(&site);
+    {
+        let renderer = Renderer::new(&site, CameraConfig::default()).expect("camera");
+        let (snapshot, mut image) = (over_open_ground(), Image::new(640, 360));
+        c.bench_function("camera_frame/640x360_open_ground", |b| {
+            b.iter(|| renderer.render_into(black_box(&snapshot), &mut image))
+        });
+    }
     let mut group = c.benchmark_group("camera_frame");
     for (w, h) in [(640, 360), (1280, 720)] {
         for (view, hud, name) in [

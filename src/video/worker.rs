@@ -6,7 +6,7 @@
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -22,7 +22,6 @@ pub(super) struct Feed {
     /// Raised by the thread when it wants the state; lowered by the loop when it leaves one.
     wanted: AtomicBool,
     slot: Mutex<Option<Snapshot>>,
-    arrived: Condvar,
     stop: AtomicBool,
     force_key: AtomicBool,
     capture: Mutex<Option<Capture>>,
@@ -40,26 +39,32 @@ impl Feed {
         self.wanted.load(Ordering::Acquire)
     }
 
-    /// The loop's side: `snapshot` left in the slot if this stream asked for one.
+    /// The loop's side: `snapshot` left in the slot if this stream asked for one. The thread
+    /// is not woken: a thread the loop wakes may preempt the loop on its core and hold it
+    /// there for a whole frame while the other core idles (measured on Linux 6.18: the
+    /// loop runnable 4.4 ms behind a frame, an ACK p95 of 2.5 ms). The thread looks instead.
     pub fn offer(&self, snapshot: &Snapshot) {
         if self.wanted.swap(false, Ordering::AcqRel) {
             *lock(&self.slot) = Some(snapshot.clone());
-            self.arrived.notify_one();
         }
     }
 
-    /// The thread's side: asks, then waits for the snapshot at most `patience`.
+    /// The thread's side: asks, then looks for the snapshot every `LOOK_EVERY`, at most
+    /// `patience`.
     fn ask(&self, patience: Duration) -> Option<Snapshot> {
-        let mut slot = lock(&self.slot);
-        *slot = None;
+        let asked = Instant::now();
+        *lock(&self.slot) = None;
         self.wanted.store(true, Ordering::Release);
-        let (mut slot, _) = self
-            .arrived
-            .wait_timeout_while(slot, patience, |s| {
-                s.is_none() && !self.stop.load(Ordering::Acquire)
-            })
-            .unwrap_or_else(|e| e.into_inner());
-        slot.take()
+        loop {
+            std::thread::sleep(LOOK_EVERY);
+            if let Some(snapshot) = lock(&self.slot).take() {
+                return Some(snapshot);
+            }
+            if self.stop.load(Ordering::Acquire) || asked.elapsed() >= patience {
+                self.wanted.store(false, Ordering::Release);
+                return None;
+            }
+        }
     }
 
     pub fn force_key_frame(&self) {
@@ -78,6 +83,10 @@ impl Feed {
         )
     }
 }
+
+/// How often a stream's thread looks for the snapshot it asked for (the link loop turns at
+/// least every 2.5 ms of wall time at speedup 1, continuously faster).
+const LOOK_EVERY: Duration = Duration::from_micros(250);
 
 /// A UDP socket per destination, connected to it.
 pub(super) fn sockets(destinations: &[SocketAddr]) -> std::io::Result<Vec<UdpSocket>> {
@@ -148,7 +157,6 @@ impl Worker {
     /// Stops the thread and waits for it (at most a frame's work).
     pub fn stop(&mut self) {
         self.feed.stop.store(true, Ordering::Release);
-        self.feed.arrived.notify_one();
         if let Some(t) = self.thread.take() {
             let _ = t.join();
         }
