@@ -3,14 +3,17 @@
 //! all: see `draw_scene`), and samples the smoke only where a sheet of the plume may be.
 //! Conservative: culling changes no pixel (tested against frames drawn without it).
 
-use super::projection::Pinhole;
+use nalgebra::Vector3;
+
+use super::projection::{NEAR_M, Pinhole};
 use super::scene::Scene;
 use super::surface::{SHEETS, plume_bounds, sheet_presence};
 use super::vec3::V3;
 
-/// The bounding rectangle, in pixels, of a box's projected corners, one pixel wider each way;
-/// the whole plane when a corner is behind the lens. The projection of a box whose corners are
-/// all in front is the convex hull of theirs, so nothing of it falls outside.
+/// The bounding rectangle, in pixels, of what a box can show: the projection of its part at
+/// least `near` in front of the lens (no ray can meet it nearer, see `ScreenBox::of`), one
+/// pixel wider each way. That part is convex, so its projection is the convex hull of its
+/// vertices': the box's corners that far ahead and where its edges cross the depth `near`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ScreenBox {
     x0: f32,
@@ -43,7 +46,13 @@ impl ScreenBox {
         y1: f32::NEG_INFINITY,
     };
 
-    fn of(cam: &Pinhole, scene: &Scene, lo: V3, hi: V3) -> Self {
+    /// The screen box of the box `lo..hi` (local frame). Every pixel's ray leaves the lens
+    /// within `reach` (`Culling::new`) of the optical axis: a point it meets at depth `z` is at
+    /// most `z · reach` from the lens. So no ray meets the box nearer than its distance from
+    /// the lens over `reach`, and the part of it nearer than that (behind the lens, or beside
+    /// it when the camera hugs a wall) is left out. A lens within `NEAR_M · reach` of the box
+    /// (or inside it) is everywhere.
+    fn of(cam: &Pinhole, scene: &Scene, reach: f64, lo: V3, hi: V3) -> Self {
         let corners: [_; 8] = std::array::from_fn(|i| {
             let pick = |bit: usize, a: f32, z: f32| if i & bit == 0 { a } else { z };
             scene.frame.ned_of(V3::new(
@@ -52,14 +61,26 @@ impl ScreenBox {
                 pick(4, lo.z, hi.z),
             ))
         });
+        let depths = corners.map(|c| cam.depth(&c));
         // Wholly behind the lens's plane: no ray (all go forward) can reach it.
-        if corners.iter().all(|c| cam.depth(c) <= 0.0) {
+        if depths.iter().all(|&d| d <= 0.0) {
             return Self::NOWHERE;
         }
+        let eye = scene.frame.point(&cam.position());
+        let nearest = V3::new(
+            eye.x.clamp(lo.x, hi.x),
+            eye.y.clamp(lo.y, hi.y),
+            eye.z.clamp(lo.z, hi.z),
+        );
+        // 1 % less: the local frame's f32 rounding must not cut off a pixel.
+        let near = 0.99 * f64::from((eye - nearest).length()) / reach;
+        if near < NEAR_M {
+            return Self::EVERYWHERE;
+        }
         let mut b = Self::NOWHERE;
-        for corner in &corners {
-            let Some(p) = cam.project(corner) else {
-                return Self::EVERYWHERE;
+        let mut cover = |p: &Vector3<f64>| {
+            let Some(p) = cam.project(p) else {
+                return false;
             };
             let (x, y) = (p.x as f32, p.y as f32);
             b = ScreenBox {
@@ -68,6 +89,31 @@ impl ScreenBox {
                 y0: b.y0.min(y - 1.0),
                 y1: b.y1.max(y + 1.0),
             };
+            true
+        };
+        for i in 0..8 {
+            if depths[i] >= near && !cover(&corners[i]) {
+                return Self::EVERYWHERE;
+            }
+            // The edges from corner i up each axis, where they cross the depth `near`.
+            for bit in [1, 2, 4] {
+                let j = i | bit;
+                if j == i || (depths[i] < near) == (depths[j] < near) {
+                    continue;
+                }
+                let f = (near - depths[i]) / (depths[j] - depths[i]);
+                let crossing = corners[i] + (corners[j] - corners[i]) * f;
+                // Rounding may put the crossing a hair nearer: project it at `near` exactly.
+                let ahead = cam.depth(&crossing);
+                let crossing = if ahead < near {
+                    cam.position() + (crossing - cam.position()) * (near / ahead.max(1e-9))
+                } else {
+                    crossing
+                };
+                if !cover(&crossing) {
+                    return Self::EVERYWHERE;
+                }
+            }
         }
         b
     }
@@ -95,11 +141,16 @@ impl Culling {
         if eye.z < LOW_CAMERA_M {
             return Self::none(scene);
         }
+        // How far from the optical axis, per metre of depth, the frame's corner rays leave.
+        let (w, h) = cam.size();
+        let f = cam.focal_px();
+        let reach =
+            (1.0 + (f64::from(w) / (2.0 * f)).powi(2) + (f64::from(h) / (2.0 * f)).powi(2)).sqrt();
         Self {
             blocks: scene
                 .blocks
                 .iter()
-                .map(|b| ScreenBox::of(cam, scene, b.lo, b.hi))
+                .map(|b| ScreenBox::of(cam, scene, reach, b.lo, b.hi))
                 .collect(),
             // A sheet seen from inside its plane shows nothing (`sheet_presence`).
             sheets: plume_bounds(scene)
@@ -107,7 +158,7 @@ impl Culling {
                 .map(|(sheet, lo, hi)| {
                     let shows = sheet_presence(sheet, eye) > 0.0;
                     let screen = if shows {
-                        ScreenBox::of(cam, scene, lo, hi)
+                        ScreenBox::of(cam, scene, reach, lo, hi)
                     } else {
                         ScreenBox::NOWHERE
                     };

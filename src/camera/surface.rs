@@ -122,11 +122,11 @@ pub(crate) fn surface<P: Palette>(
     hit: Hit,
 ) -> P::Value {
     match hit.surface {
-        Surface::Sky => {
-            let inv_len = 1.0 / d.length();
-            palette.sky(d.z * inv_len, d.dot(rays.scene.sun) * inv_len)
+        Surface::Sky => sky(rays, palette, d, 1.0 / d.length()),
+        Surface::Ground => {
+            let p = rays.origin + d * hit.t;
+            ground(rays, m, palette, p, pixels_per_m(m, d, hit.t))
         }
-        Surface::Ground => ground(rays, m, palette, d, hit.t),
         Surface::Face { block, face } => {
             let p = rays.origin + d * hit.t;
             let b = &rays.scene.blocks[usize::from(block)];
@@ -137,6 +137,12 @@ pub(crate) fn surface<P: Palette>(
             }
         }
     }
+}
+
+/// The sky along `d`, whose length is `1 / inv_len`.
+#[inline(always)]
+pub(crate) fn sky<P: Palette>(rays: &Rays, palette: &P, d: V3, inv_len: f32) -> P::Value {
+    palette.sky(d.z * inv_len, d.dot(rays.scene.sun) * inv_len)
 }
 
 #[inline(always)]
@@ -324,52 +330,72 @@ fn scorch_at(marks: &[(f32, f32)], a: f32, b: f32, radius: f32) -> f32 {
         .fold(0.0, f32::max)
 }
 
-fn ground<P: Palette>(rays: &Rays, m: &Moment, palette: &P, d: V3, t: f32) -> P::Value {
-    let p = rays.origin + d * t;
+/// How many pixels span a metre of ground where the ray `d` meets it at `t`, fewer at grazing
+/// angles: the reciprocal of a pixel's footprint, so that one division serves every line.
+#[inline(always)]
+pub(crate) fn pixels_per_m(m: &Moment, d: V3, t: f32) -> f32 {
     let len2 = d.dot(d);
-    // Metres of ground one pixel covers, stretched at grazing angles.
-    let footprint = t * len2 * m.pixel_angle / (-d.z).max(0.02 * len2.sqrt());
+    (-d.z).max(0.02 * len2.sqrt()) / (t * len2 * m.pixel_angle)
+}
+
+/// The ground at `p`, seen `per_m` pixels to a metre (`pixels_per_m`).
+#[inline(always)]
+pub(crate) fn ground<P: Palette>(
+    rays: &Rays,
+    m: &Moment,
+    palette: &P,
+    p: V3,
+    per_m: f32,
+) -> P::Value {
     let street = rays.scene.street;
     let (kind, line) = if p.y > 0.0 && p.y < street.0 || p.y > street.1 && p.y < street.1 + 4.0 {
-        let line = line_cover(p.x, 1.0, 0.03, footprint).max(line_cover(p.y, 1.0, 0.03, footprint));
+        let line = line_cover::<1>(p.x, 0.03, per_m).max(line_cover::<1>(p.y, 0.03, per_m));
         (GroundKind::Pavement, line)
     } else if p.y >= street.0 && p.y <= street.1 {
         // A dashed centre line: 3 m of paint every 6 m.
-        let dash = (p.x / 6.0 - floor(p.x / 6.0)) < 0.5;
+        let dash = p.x * (1.0 / 6.0) - floor(p.x * (1.0 / 6.0)) < 0.5;
         let centre = (street.0 + street.1) / 2.0;
         let line = if dash {
-            line_cover(p.y - centre, 1000.0, 0.15, footprint)
+            line_cover::<1000>(p.y - centre, 0.15, per_m)
         } else {
             0.0
         };
         (GroundKind::Road, line)
     } else {
-        let fine = line_cover(p.x, 5.0, 0.12, footprint).max(line_cover(p.y, 5.0, 0.12, footprint));
-        let coarse =
-            line_cover(p.x, 25.0, 0.35, footprint).max(line_cover(p.y, 25.0, 0.35, footprint));
+        let fine = line_cover::<5>(p.x, 0.12, per_m).max(line_cover::<5>(p.y, 0.12, per_m));
+        let coarse = line_cover::<25>(p.x, 0.35, per_m).max(line_cover::<25>(p.y, 0.35, per_m));
         (GroundKind::Grass, fine.max(coarse))
     };
-    let tone = hash(
-        floor(p.x * 0.2) as i32,
-        floor(p.y * 0.2) as i32,
-        m.texture_salt,
-    );
+    let tone = hash(floor_i32(p.x * 0.2), floor_i32(p.y * 0.2), m.texture_salt);
     let scorch = scorch_at(&m.ground_scorches, p.x, p.y, GROUND_SCORCH_M);
     palette.ground(kind, tone, line, rays.scene.ground_light, scorch)
 }
 
-/// How much of a pixel covering `footprint` m is painted by lines `width` m wide every
-/// `spacing` m, at `coord` along their normal: 1 on a line wider than the pixel, the line's
-/// share of the pixel when it is narrower, their average when many lines share a pixel (so
-/// far lines fade instead of flickering).
+/// ⌊x⌋ as an integer, without a branch (the ground's tone cells fall either way at random).
 #[inline]
-fn line_cover(coord: f32, spacing: f32, width: f32, footprint: f32) -> f32 {
-    if footprint >= spacing * 0.5 {
-        return width / spacing;
+fn floor_i32(x: f32) -> i32 {
+    let i = x as i32;
+    i - i32::from(i as f32 > x)
+}
+
+/// How much of a pixel (`per_m` of them to a metre) is painted by lines `width` m wide every
+/// `SPACING` m, at `coord` along their normal: 1 on a line wider than the pixel, the line's
+/// share of the pixel when it is narrower, their average when many lines share a pixel (so
+/// far lines fade instead of flickering). Multiplications only: the spacing is a constant.
+#[inline]
+fn line_cover<const SPACING: u32>(coord: f32, width: f32, per_m: f32) -> f32 {
+    let spacing = SPACING as f32;
+    if per_m * (spacing * 0.5) <= 1.0 {
+        return width * (1.0 / spacing);
     }
-    let off = (coord / spacing - round(coord / spacing)).abs() * spacing;
-    let wide = width.max(footprint);
-    if off < wide / 2.0 { width / wide } else { 0.0 }
+    let u = coord * (1.0 / spacing);
+    let twice_off = 2.0 * (u - round(u)).abs() * spacing;
+    // Within half of the wider of the line and the pixel.
+    if twice_off < width || twice_off * per_m < 1.0 {
+        (width * per_m).min(1.0)
+    } else {
+        0.0
+    }
 }
 
 /// The plume's height above the window, m.

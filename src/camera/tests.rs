@@ -218,3 +218,46 @@ fn culling_changes_no_pixel() {
     }
     assert!(culled_something > 20, "{culled_something}");
 }
+
+#[test]
+fn culling_clips_a_wall_beside_the_lens() {
+    let r = renderer(small());
+    let (w, h) = (320.0, 180.0);
+    // Hugging the wall 3 m north (a few centimetres to a metre off it, part of the building
+    // behind the lens), looking along it, up, down and obliquely.
+    for (gap, yaw_deg, pitch) in [
+        (0.3, 90.0, 0.0),
+        (0.05, 90.0, 0.3),
+        (1.0, -90.0, -0.4),
+        (0.3, 60.0, 0.0),
+        (0.02, 100.0, 0.0),
+        (0.5, -120.0, 0.6),
+    ] {
+        let attitude = UnitQuaternion::from_euler_angles(0.0, pitch, f64::to_radians(yaw_deg));
+        let s = Snapshot::new(
+            SimTime::from_micros(3_000_000),
+            7,
+            Vector3::new(3.0 - gap, 0.5, -18.0),
+            attitude,
+        );
+        let cam = r.pinhole(&s);
+        let culling = Culling::new(&cam, r.scene());
+        let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
+        r.draw(&s, &culling, &mut a);
+        r.draw(&s, &Culling::none(r.scene()), &mut b);
+        assert!(
+            a == b,
+            "{gap} m off, yaw {yaw_deg}°: culling changed the picture"
+        );
+        if yaw_deg == 90.0 && pitch == 0.0 {
+            // Looking east along it, the wall fills the left; the right edge shows none of it.
+            let right = cull::Tile {
+                x0: w - 8.5,
+                x1: w - 0.5,
+                y0: h / 2.0 - 4.0,
+                y1: h / 2.0 + 4.0,
+            };
+            assert_eq!(culling.blocks_over(&right), 0, "{gap} m off");
+        }
+    }
+}

@@ -190,6 +190,8 @@ fn paint<P: Palette, const SMOKE: bool>(
             let p = rays.origin + d * hit.t;
             (hit, surface::warm_wall(rays, palette, block, face, p))
         }),
+        Fill::Whole(Surface::Ground) => paint_ground::<P, SMOKE>(pen, grid, span, image),
+        Fill::Whole(Surface::Sky) => paint_sky::<P, SMOKE>(pen, grid, span, image),
         Fill::Whole(whole) => paint_with::<P, SMOKE>(pen, grid, span, image, |d| {
             let hit = rays.hit_on(whole, d);
             (hit, surface::surface(rays, moment, palette, d, hit))
@@ -222,6 +224,74 @@ fn paint_with<P: Palette, const SMOKE: bool>(
                 value = palette.blend(value, haze, hazing(hit.t));
             }
             if SMOKE && let Some(s) = smoke(pen.rays, pen.moment, d, hit.t, pen.sheets) {
+                let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
+                value = palette.blend(value, plume, s.alpha);
+            }
+            out.copy_from_slice(&palette.rgb(value));
+        }
+    }
+}
+
+/// Draws the tile `span` wholly on the ground. A ground pixel's shading waits on three long
+/// divisions and a square root (where its ray meets the ground, how much ground it covers,
+/// its haze); done a row at a time in lanes of their own, they overlap (and vectorise)
+/// instead of chaining pixel after pixel.
+#[inline(always)]
+fn paint_ground<P: Palette, const SMOKE: bool>(
+    pen: &Pen<P>,
+    grid: &Grid,
+    span: &Span,
+    image: &mut Image,
+) {
+    const LANES: usize = TILE as usize;
+    let (rays, moment, palette) = (pen.rays, pen.moment, pen.palette);
+    let haze = palette.haze();
+    let o = rays.origin;
+    let (mut t, mut per_m, mut fog) = ([0.0f32; LANES], [0.0f32; LANES], [0.0f32; LANES]);
+    for y in span.y0..span.y1 {
+        // Every lane, past the tile's edge too: the same work for the compiler to vectorise.
+        for i in 0..LANES {
+            let d = grid.ray(span.x0 + i as u32, y);
+            t[i] = -o.z * (1.0 / d.z);
+            per_m[i] = surface::pixels_per_m(moment, d, t[i]);
+            fog[i] = hazing(t[i]);
+        }
+        let row = &mut image.row_mut(y)[span.x0 as usize * 3..span.x1 as usize * 3];
+        for (i, out) in row.chunks_exact_mut(3).enumerate() {
+            let d = grid.ray(span.x0 + i as u32, y);
+            let value = surface::ground(rays, moment, palette, o + d * t[i], per_m[i]);
+            let mut value = palette.blend(value, haze, fog[i]);
+            if SMOKE && let Some(s) = smoke(rays, moment, d, t[i], pen.sheets) {
+                let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
+                value = palette.blend(value, plume, s.alpha);
+            }
+            out.copy_from_slice(&palette.rgb(value));
+        }
+    }
+}
+
+/// Draws the tile `span` wholly in the sky, each ray's length (a square root and a division)
+/// found a row at a time in lanes, as `paint_ground` does.
+#[inline(always)]
+fn paint_sky<P: Palette, const SMOKE: bool>(
+    pen: &Pen<P>,
+    grid: &Grid,
+    span: &Span,
+    image: &mut Image,
+) {
+    const LANES: usize = TILE as usize;
+    let (rays, palette) = (pen.rays, pen.palette);
+    let haze = palette.haze();
+    let mut inv_len = [0.0f32; LANES];
+    for y in span.y0..span.y1 {
+        for (i, inv) in inv_len.iter_mut().enumerate() {
+            *inv = 1.0 / grid.ray(span.x0 + i as u32, y).length();
+        }
+        let row = &mut image.row_mut(y)[span.x0 as usize * 3..span.x1 as usize * 3];
+        for (i, out) in row.chunks_exact_mut(3).enumerate() {
+            let d = grid.ray(span.x0 + i as u32, y);
+            let mut value = surface::sky(rays, palette, d, inv_len[i]);
+            if SMOKE && let Some(s) = smoke(rays, pen.moment, d, f32::INFINITY, pen.sheets) {
                 let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
                 value = palette.blend(value, plume, s.alpha);
             }

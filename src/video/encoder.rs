@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use openh264::OpenH264API;
 use openh264::encoder::{
-    BitRate, Encoder, EncoderConfig, FrameRate, FrameType, IntraFramePeriod, Profile,
+    BitRate, Complexity, Encoder, EncoderConfig, FrameRate, FrameType, IntraFramePeriod, Profile,
     RateControlMode, SpsPpsStrategy, UsageType,
 };
 use openh264::formats::{RgbSliceU8, YUVBuffer};
@@ -49,7 +49,12 @@ impl H264 {
             .sps_pps_strategy(SpsPpsStrategy::ConstantId)
             // openh264 holds the bitrate only if it may skip a frame (an empty access unit),
             // which the stream then sends nothing for.
-            .skip_frames(true);
+            .skip_frames(true)
+            // The stream's own thread is the one the scheduler is told of (nice, see worker).
+            .num_threads(1)
+            // 2.4 ms a frame instead of 3.0 at 640×360 with no loss of bitrate here: the
+            // pictures are flat-shaded, the motion search has little to find.
+            .complexity(Complexity::Low);
         let encoder = Encoder::with_api_config(OpenH264API::from_source(), config)
             .map_err(|e| format!("the H.264 encoder: {e}"))?;
         let size = (width as usize, height as usize);
