@@ -260,8 +260,13 @@ fn a_recorded_launch_keeps_its_frame_and_the_debrief_page_embeds_it() {
     let mut g = recorded(&dir, task("paper"));
     let at_launch = fire_by_the_book(&mut g);
     g.run(0.5);
-    // Written at the launch, before the session ends.
-    let png = std::fs::read(dir.join("launch-1.png")).expect("launch-1.png written");
+    // Written at the launch (by a thread of the recorder's), before the session ends.
+    let frame = dir.join("launch-1.png");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(10);
+    while !frame.exists() && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let png = std::fs::read(&frame).expect("launch-1.png written");
     assert!(!dir.join("launch-2.png").exists());
     let decoder = png::Decoder::new(std::io::Cursor::new(&png));
     let mut reader = decoder.read_info().expect("a valid PNG");

@@ -135,7 +135,7 @@ impl Recorder {
             ParamSet::load(&[crate::builtin::DEFAULT_PARAMS]).map_err(|e| e.to_string())?;
         let start_unix_us = crate::wall_clock::unix_micros();
         let (session, start) = Session::start(task, vehicle, &defaults, start_unix_us);
-        let launch_frames = LaunchFrames::new(vehicle)?;
+        let launch_frames = LaunchFrames::new(vehicle, dir)?;
         let csv = CsvWriter::start(dir)?;
         let mut recorder = Recorder {
             dir: dir.into(),
@@ -204,7 +204,7 @@ impl Recorder {
     pub fn after_step(&mut self, vehicle: &mut SimVehicle) {
         if self.failed.is_none()
             && let Some(frames) = &mut self.launch_frames
-            && let Err((name, e)) = frames.after_step(vehicle, &self.dir)
+            && let Err((name, e)) = frames.after_step(vehicle)
         {
             self.fail(&name, e);
         }
@@ -290,6 +290,11 @@ impl Recorder {
         self.flush_now();
         if let Err(e) = self.csv.finish() {
             self.fail(CSV, std::io::Error::other(e));
+        }
+        if let Some(frames) = &mut self.launch_frames
+            && let Err((name, e)) = frames.finish()
+        {
+            self.fail(&name, e);
         }
         if let Some(e) = self.failed.take() {
             return Err(e);
