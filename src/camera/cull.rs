@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 
 use super::projection::{NEAR_M, Pinhole};
-use super::scene::Scene;
+use super::scene::{Scene, ray_origin};
 use super::surface::{SHEETS, plume_bounds, sheet_presence};
 use super::vec3::V3;
 
@@ -131,16 +131,12 @@ pub(crate) struct Culling {
     sheets: Vec<(usize, ScreenBox)>,
 }
 
-/// Below this height the ray caster starts its rays higher than the lens (see
-/// `scene::Rays::new`), so projected corners would not match: nothing is culled, m.
-const LOW_CAMERA_M: f32 = 0.05;
-
 impl Culling {
     pub fn new(cam: &Pinhole, scene: &Scene) -> Self {
-        let eye = scene.frame.point(&cam.position());
-        if eye.z < LOW_CAMERA_M {
-            return Self::none(scene);
-        }
+        // The boxes are seen from where the rays start (a lens on the ground casts them from
+        // a little higher, `scene::ray_origin`).
+        let eye = ray_origin(scene.frame.point(&cam.position()));
+        let cam = &cam.moved_to(scene.frame.ned_of(eye));
         // How far from the optical axis, per metre of depth, the frame's corner rays leave.
         let (w, h) = cam.size();
         let f = cam.focal_px();
@@ -168,7 +164,8 @@ impl Culling {
         }
     }
 
-    /// Nothing culled.
+    /// Nothing culled (what the tests compare with).
+    #[cfg(test)]
     pub fn none(scene: &Scene) -> Self {
         Self {
             blocks: vec![ScreenBox::EVERYWHERE; scene.blocks.len()],

@@ -59,6 +59,11 @@ impl Pinhole {
         }
     }
 
+    /// The same camera with its optical centre at `position` (NED).
+    pub(crate) fn moved_to(self, position: Vector3<f64>) -> Self {
+        Self { position, ..self }
+    }
+
     /// The optical centre, NED, m.
     pub fn position(&self) -> Vector3<f64> {
         self.position

@@ -282,9 +282,14 @@ pub(crate) struct Rays<'a> {
 /// The lowest a ray starts, m: a camera on the ground still sees the ground ahead of it.
 const MIN_HEIGHT_M: f32 = 0.02;
 
+/// Where the rays of a lens at `lens` (local frame) start: at the lens, or `MIN_HEIGHT_M` up.
+pub(crate) fn ray_origin(lens: V3) -> V3 {
+    V3::new(lens.x, lens.y, lens.z.max(MIN_HEIGHT_M))
+}
+
 impl<'a> Rays<'a> {
     pub fn new(scene: &'a Scene, origin: V3) -> Self {
-        let origin = V3::new(origin.x, origin.y, origin.z.max(MIN_HEIGHT_M));
+        let origin = ray_origin(origin);
         let relative = scene
             .blocks
             .iter()

@@ -261,3 +261,45 @@ fn culling_clips_a_wall_beside_the_lens() {
         }
     }
 }
+
+#[test]
+fn culling_holds_for_a_camera_on_the_ground() {
+    // The rays of a lens below 2 cm start 2 cm up; the culling sees the boxes from there.
+    let r = renderer(small());
+    for (height, yaw_deg) in [
+        (0.0, 180.0),
+        (0.01, 180.0),
+        (0.04, 150.0),
+        (0.0, 0.0),
+        (0.3, 200.0),
+    ] {
+        let attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, f64::to_radians(yaw_deg));
+        let mut s = Snapshot::new(
+            SimTime::from_micros(5_000_000),
+            3,
+            Vector3::new(0.0, 0.0, -height),
+            attitude,
+        );
+        // The lens at the vehicle's centre of gravity.
+        s.tube_frd = Vector3::zeros();
+        let cam = r.pinhole(&s);
+        let culling = Culling::new(&cam, r.scene());
+        let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
+        r.draw(&s, &culling, &mut a);
+        r.draw(&s, &Culling::none(r.scene()), &mut b);
+        assert!(
+            a == b,
+            "{height} m up, yaw {yaw_deg}°: culling changed the picture"
+        );
+        if yaw_deg == 180.0 {
+            // Facing away from the wall: the picture's centre cannot show the building.
+            let centre = cull::Tile {
+                x0: 156.5,
+                x1: 163.5,
+                y0: 86.5,
+                y1: 93.5,
+            };
+            assert_eq!(culling.blocks_over(&centre) & 1, 0, "{height} m up");
+        }
+    }
+}

@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""Measure the live video's cost and latency with QGroundControl's receiving elements.
+
+- CPU: the video thread's CPU time (/proc, % of one core) over `--seconds`, on the ground at
+  home and hovering 32 m over it facing north (the lower half of the picture open ground,
+  the building beside: the costliest view in flight);
+- bitrate: what arrived on the stream's port over the same windows;
+- end-to-end latency, state to decoded frame: the flight mode is switched back and forth
+  (STABILIZE / ALT_HOLD, which the HUD writes in its top-left corner) and each switch timed
+  from the command's send to the first decoded frame whose corner changed. GStreamer decodes
+  (udpsrc → rtph264depay → h264parse → avdec_h264 → raw RGB files, as in
+  tests/interop/test_video.py); a frame's time is when its file was written.
+
+Run (release build): target/venv-interop/bin/python tools/bench_video.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+from pymavlink import mavutil
+
+sys.path.insert(0, os.path.dirname(__file__))
+import bench_link  # noqa: E402
+
+WIDTH, HEIGHT = 640, 360
+CAPS = "application/x-rtp,media=video,clock-rate=90000,encoding-name=H264,payload=96"
+# The HUD's flight mode: top-left corner (rows, columns) of the 640×360 picture.
+MODE_ROWS, MODE_COLS = slice(4, 24), slice(4, 130)
+STABILIZE, ALT_HOLD = 0, 2
+
+
+class Counter(threading.Thread):
+    """Counts the bytes of the datagrams arriving on `listen` and passes them on to `to`."""
+
+    def __init__(self, listen: int, to: int):
+        super().__init__(daemon=True)
+        self.rx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.rx.bind(("127.0.0.1", listen))
+        self.rx.settimeout(0.2)
+        self.tx = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.to = ("127.0.0.1", to)
+        self.bytes = 0
+        self.running = True
+
+    def run(self):
+        while self.running:
+            try:
+                data = self.rx.recv(65536)
+            except socket.timeout:
+                continue
+            self.bytes += len(data)
+            self.tx.sendto(data, self.to)
+
+
+def thread_ticks(pid: int, name: str) -> int:
+    total = 0
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        if open(f"/proc/{pid}/task/{tid}/comm").read().strip() == name:
+            fields = open(f"/proc/{pid}/task/{tid}/stat").read().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])
+    return total
+
+
+def cost(pid: int, counter: Counter, seconds: float) -> tuple[float, float]:
+    """The video thread's % of a core and the stream's Mbit/s over `seconds`."""
+    t0, b0, w0 = thread_ticks(pid, "video-aiming"), counter.bytes, time.time()
+    time.sleep(seconds)
+    t1, b1, w1 = thread_ticks(pid, "video-aiming"), counter.bytes, time.time()
+    cpu = (t1 - t0) / os.sysconf("SC_CLK_TCK") / (w1 - w0) * 100
+    return cpu, (b1 - b0) * 8 / (w1 - w0) / 1e6
+
+
+def corner(path: Path) -> np.ndarray:
+    img = np.frombuffer(path.read_bytes(), dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)
+    return img[MODE_ROWS, MODE_COLS].astype(int)
+
+
+def text_changed(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether the HUD's text differs: many pixels changed a lot (the encoder's refinement of a
+    still picture changes a few levels, not text)."""
+    return int((np.abs(a - b).max(axis=2) > 64).sum()) > 30
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bin", default=os.path.join(os.path.dirname(__file__), "..", "target",
+                                                  "release", "firedrone-sitl"))
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--switches", type=int, default=30)
+    args = ap.parse_args()
+    if shutil.which("gst-launch-1.0") is None:
+        sys.exit("needs GStreamer: gstreamer1.0-tools, -plugins-good, -plugins-bad, -libav")
+    stream_port, decoder_port = bench_link.free_port(), bench_link.free_port()
+    bench_link.VIDEO[:] = ["--video", f"udp:127.0.0.1:{stream_port}"]
+    with tempfile.TemporaryDirectory() as state:
+        frames = Path(state) / "frames"
+        frames.mkdir()
+        counter = Counter(stream_port, decoder_port)
+        counter.start()
+        decoder = subprocess.Popen(
+            ["gst-launch-1.0", "-q", "udpsrc", f"port={decoder_port}", f"caps={CAPS}",
+             "buffer-size=4194304", "!", "rtph264depay", "!", "h264parse", "!", "avdec_h264",
+             "!", "videoconvert", "!", "video/x-raw,format=RGB",
+             "!", "multifilesink", f"location={frames}/%06d.rgb"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+        proc, m = bench_link.start(args.bin, "1", state)
+        try:
+            time.sleep(2)
+            cpu, mbit = cost(proc.pid, counter, args.seconds)
+            print(f"video thread on the ground at home: {cpu:.1f} % of a core, {mbit:.2f} Mbit/s")
+            bench_link.takeoff(m, 32)
+            deadline = time.time() + 60
+            while time.time() < deadline:
+                msg = m.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=2)
+                if msg is not None and msg.relative_alt > 31_500:
+                    break
+            time.sleep(3)
+            cpu, mbit = cost(proc.pid, counter, args.seconds)
+            print(f"video thread hovering 32 m over home facing north: {cpu:.1f} % of a core, "
+                  f"{mbit:.2f} Mbit/s")
+            # Latency: land first so that STABILIZE / ALT_HOLD do not move the picture.
+            m.set_mode("LAND")
+            m.motors_disarmed_wait()
+            time.sleep(2)
+            sent = []
+            for i in range(args.switches):
+                mode = ALT_HOLD if i % 2 == 0 else STABILIZE
+                sent.append(time.time())
+                m.mav.command_long_send(m.target_system, m.target_component,
+                                        mavutil.mavlink.MAV_CMD_DO_SET_MODE, 0,
+                                        mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+                                        mode, 0, 0, 0, 0, 0)
+                time.sleep(0.4)
+            time.sleep(0.5)
+        finally:
+            proc.kill()
+            proc.wait()
+            decoder.send_signal(signal.SIGINT)
+            try:
+                decoder.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                decoder.kill()
+            counter.running = False
+        files = sorted(frames.glob("*.rgb"))
+        changes, last = [], None
+        for f in files:
+            if f.stat().st_size != WIDTH * HEIGHT * 3:
+                continue
+            c = corner(f)
+            if last is not None and text_changed(c, last):
+                changes.append(f.stat().st_mtime)
+            last = c
+        latency = []
+        for t in sent:
+            after = [c for c in changes if c > t]
+            if after and after[0] - t < 0.4:
+                latency.append((after[0] - t) * 1e3)
+        if len(latency) < args.switches * 0.8:
+            sys.exit(f"only {len(latency)} of {args.switches} mode switches were seen in the "
+                     f"{len(files)} decoded frames")
+        latency.sort()
+        print(f"end-to-end latency, mode switch sent -> first decoded frame showing it "
+              f"({len(latency)} switches, speedup 1, 30 fps): median {statistics.median(latency):.1f} ms, "
+              f"p95 {latency[int(0.95 * len(latency))]:.1f} ms, min {latency[0]:.1f} ms, "
+              f"max {latency[-1]:.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
