@@ -46,12 +46,11 @@ impl ScreenBox {
         y1: f32::NEG_INFINITY,
     };
 
-    /// The screen box of the box `lo..hi` (local frame). Every pixel's ray leaves the lens
-    /// within `reach` (`Culling::new`) of the optical axis: a point it meets at depth `z` is at
-    /// most `z · reach` from the lens. So no ray meets the box nearer than its distance from
-    /// the lens over `reach`, and the part of it nearer than that (behind the lens, or beside
-    /// it when the camera hugs a wall) is left out. A lens within `NEAR_M · reach` of the box
-    /// (or inside it) is everywhere.
+    /// The screen box of the box `lo..hi` (local frame). A point a pixel's ray meets at depth
+    /// `z` is at most `z · reach` from the lens (`Culling::new`). So no ray meets the box
+    /// nearer than its distance from the lens over `reach`, and the part of it nearer than
+    /// that (behind the lens, or beside it when the camera hugs a wall) is left out. A box
+    /// within about `NEAR_M · reach` of the lens (or around it) is everywhere.
     fn of(cam: &Pinhole, scene: &Scene, reach: f64, lo: V3, hi: V3) -> Self {
         let corners: [_; 8] = std::array::from_fn(|i| {
             let pick = |bit: usize, a: f32, z: f32| if i & bit == 0 { a } else { z };
@@ -103,13 +102,7 @@ impl ScreenBox {
                 }
                 let f = (near - depths[i]) / (depths[j] - depths[i]);
                 let crossing = corners[i] + (corners[j] - corners[i]) * f;
-                // Rounding may put the crossing a hair nearer: project it at `near` exactly.
-                let ahead = cam.depth(&crossing);
-                let crossing = if ahead < near {
-                    cam.position() + (crossing - cam.position()) * (near / ahead.max(1e-9))
-                } else {
-                    crossing
-                };
+                // (Rounded nearer than `NEAR_M`, it does not project: everywhere, then.)
                 if !cover(&crossing) {
                     return Self::EVERYWHERE;
                 }
@@ -137,7 +130,8 @@ impl Culling {
         // a little higher, `scene::ray_origin`).
         let eye = ray_origin(scene.frame.point(&cam.position()));
         let cam = &cam.moved_to(scene.frame.ned_of(eye));
-        // How far from the optical axis, per metre of depth, the frame's corner rays leave.
+        // How far from the lens a ray through a corner of the frame is per metre of depth
+        // (1 / the cosine of its angle to the optical axis); every pixel's ray is within it.
         let (w, h) = cam.size();
         let f = cam.focal_px();
         let reach =

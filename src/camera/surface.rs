@@ -375,7 +375,8 @@ pub(crate) fn ground<P: Palette>(
 #[inline]
 fn floor_i32(x: f32) -> i32 {
     let i = x as i32;
-    i - i32::from(i as f32 > x)
+    // Saturating: at i32::MIN (x beyond it, saturated) one less would overflow.
+    i.saturating_sub(i32::from(i as f32 > x))
 }
 
 /// How much of a pixel (`per_m` of them to a metre) is painted by lines `width` m wide every
@@ -552,4 +553,20 @@ fn density(m: &Moment, across: f32, rise: f32, edge: f32, presence: f32, sheet: 
         * (0.35 + 0.65 * swirl)
         * presence
         * edge
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_i32;
+
+    #[test]
+    fn floor_i32_floors_and_saturates() {
+        for (x, floor) in [(2.5, 2), (-2.5, -3), (-3.0, -3), (0.0, 0), (-0.25, -1)] {
+            assert_eq!(floor_i32(x), floor, "{x}");
+        }
+        assert_eq!(floor_i32(-1e12), i32::MIN);
+        assert_eq!(floor_i32(f32::NEG_INFINITY), i32::MIN);
+        assert_eq!(floor_i32(1e12), i32::MAX);
+        assert_eq!(floor_i32(f32::NAN), 0);
+    }
 }

@@ -115,7 +115,10 @@ fn film(renderer: &Renderer, dir: &Path, job: Job) -> Result<(), Failure> {
         let part = dir.join(format!("{name}.part"));
         std::fs::write(&part, &png)
             .and_then(|()| std::fs::rename(&part, dir.join(&name)))
-            .map_err(|e| (name, e))?;
+            .map_err(|e| {
+                let _ = std::fs::remove_file(&part);
+                (name, e)
+            })?;
     }
     Ok(())
 }
