@@ -11,7 +11,7 @@
   (udpsrc → rtph264depay → h264parse → avdec_h264 → raw RGB files, as in
   tests/interop/test_video.py); a frame's time is when its file was written.
 
-Run (release build): target/venv-interop/bin/python tools/bench_video.py
+Run (release build): target/venv-interop/bin/python tools/bench_video.py [--thermal]
 """
 
 from __future__ import annotations
@@ -74,13 +74,21 @@ def thread_ticks(pid: int, name: str) -> int:
     return total
 
 
-def cost(pid: int, counter: Counter, seconds: float) -> tuple[float, float]:
-    """The video thread's % of a core and the stream's Mbit/s over `seconds`."""
-    t0, b0, w0 = thread_ticks(pid, "video-aiming"), counter.bytes, time.time()
+def cost(pid: int, counter: Counter, seconds: float) -> tuple[float, float, float | None]:
+    """The aiming stream's thread's % of a core, its Mbit/s and the thermal stream's thread's
+    % (None without one) over `seconds`."""
+    names = ("video-aiming", "video-thermal")
+    t0, b0, w0 = [thread_ticks(pid, n) for n in names], counter.bytes, time.time()
     time.sleep(seconds)
-    t1, b1, w1 = thread_ticks(pid, "video-aiming"), counter.bytes, time.time()
-    cpu = (t1 - t0) / os.sysconf("SC_CLK_TCK") / (w1 - w0) * 100
-    return cpu, (b1 - b0) * 8 / (w1 - w0) / 1e6
+    t1, b1, w1 = [thread_ticks(pid, n) for n in names], counter.bytes, time.time()
+    cpu = [(b - a) / os.sysconf("SC_CLK_TCK") / (w1 - w0) * 100 for a, b in zip(t0, t1)]
+    return cpu[0], (b1 - b0) * 8 / (w1 - w0) / 1e6, cpu[1] if t1[1] else None
+
+
+def say(where: str, pid: int, counter: Counter, seconds: float):
+    cpu, mbit, thermal = cost(pid, counter, seconds)
+    also = f"; the thermal stream's thread {thermal:.1f} %" if thermal is not None else ""
+    print(f"video thread {where}: {cpu:.1f} % of a core, {mbit:.2f} Mbit/s{also}")
 
 
 def corner(path: Path) -> np.ndarray:
@@ -100,11 +108,15 @@ def main():
                                                   "release", "firedrone-sitl"))
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--switches", type=int, default=30)
+    ap.add_argument("--thermal", action="store_true",
+                    help="run the thermal stream too (to a port nobody reads) and measure it")
     args = ap.parse_args()
     if shutil.which("gst-launch-1.0") is None:
         sys.exit("needs GStreamer: gstreamer1.0-tools, -plugins-good, -plugins-bad, -libav")
     stream_port, decoder_port = bench_link.free_port(), bench_link.free_port()
     bench_link.VIDEO[:] = ["--video", f"udp:127.0.0.1:{stream_port}"]
+    if args.thermal:
+        bench_link.VIDEO += ["--thermal", f"udp:127.0.0.1:{bench_link.free_port()}"]
     with tempfile.TemporaryDirectory() as state:
         frames = Path(state) / "frames"
         frames.mkdir()
@@ -119,8 +131,7 @@ def main():
         proc, m = bench_link.start(args.bin, "1", state)
         try:
             time.sleep(2)
-            cpu, mbit = cost(proc.pid, counter, args.seconds)
-            print(f"video thread on the ground at home: {cpu:.1f} % of a core, {mbit:.2f} Mbit/s")
+            say("on the ground at home", proc.pid, counter, args.seconds)
             bench_link.takeoff(m, 32)
             deadline = time.time() + 60
             while time.time() < deadline:
@@ -128,9 +139,7 @@ def main():
                 if msg is not None and msg.relative_alt > 31_500:
                     break
             time.sleep(3)
-            cpu, mbit = cost(proc.pid, counter, args.seconds)
-            print(f"video thread hovering 32 m over home facing north: {cpu:.1f} % of a core, "
-                  f"{mbit:.2f} Mbit/s")
+            say("hovering 32 m over home facing north", proc.pid, counter, args.seconds)
             # Latency: land first so that STABILIZE / ALT_HOLD do not move the picture.
             m.set_mode("LAND")
             m.motors_disarmed_wait()

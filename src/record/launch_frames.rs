@@ -5,8 +5,9 @@
 //! Between launches a step costs one comparison; a launch, a snapshot sent.
 
 use std::path::Path;
-use std::sync::mpsc::{SyncSender, sync_channel};
+use std::sync::mpsc::{SyncSender, TryRecvError, sync_channel};
 use std::thread::JoinHandle;
+use std::time::Duration;
 
 use crate::camera::{Renderer, Snapshot};
 use crate::sim::SimVehicle;
@@ -16,6 +17,9 @@ use crate::time::SimTime;
 
 /// A file that could not be written, and why.
 type Failure = (String, std::io::Error);
+
+/// How often the thread looks for a launch to film.
+const LOOK_EVERY: Duration = Duration::from_millis(10);
 
 /// The moment of a step's launches and the files its picture goes to (rounds of one step
 /// share the moment).
@@ -50,7 +54,18 @@ impl LaunchFrames {
         let dir = dir.to_path_buf();
         let thread = std::thread::Builder::new()
             .name("launch-frames".into())
-            .spawn(move || rx.iter().try_for_each(|job| film(&renderer, &dir, job)))
+            .spawn(move || {
+                loop {
+                    // The thread looks for work rather than being woken by the loop's send: a
+                    // thread the loop wakes preempts it on its core (see `video::worker`), and a
+                    // launch is the moment the operator waits for the fire command's answer.
+                    match rx.try_recv() {
+                        Ok(job) => film(&renderer, &dir, job)?,
+                        Err(TryRecvError::Empty) => std::thread::sleep(LOOK_EVERY),
+                        Err(TryRecvError::Disconnected) => return Ok(()),
+                    }
+                }
+            })
             .map_err(|e| format!("cannot start the launch frames' writer: {e}"))?;
         Ok(Some(Self {
             tx: Some(tx),
