@@ -1,15 +1,16 @@
 #!/usr/bin/env python3
 """Measure the live video's cost and latency with QGroundControl's receiving elements.
 
-- CPU: the video thread's CPU time (/proc, % of one core) over `--seconds`, on the ground at
-  home and hovering 32 m over it facing north (the lower half of the picture open ground,
+- CPU: the video thread's CPU time (/proc, % of one core) over `--seconds` (no decoder
+  running yet, so that it does not compete for the two cores), on the ground at home and hovering 32 m over it facing north (the lower half of the picture open ground,
   the building beside: the costliest view in flight);
 - bitrate: what arrived on the stream's port over the same windows;
 - end-to-end latency, state to decoded frame: the flight mode is switched back and forth
   (STABILIZE / ALT_HOLD, which the HUD writes in its top-left corner) and each switch timed
   from the command's send to the first decoded frame whose corner changed. GStreamer decodes
-  (udpsrc → rtph264depay → h264parse → avdec_h264 → raw RGB files, as in
-  tests/interop/test_video.py); a frame's time is when its file was written.
+  (udpsrc → rtph264depay → h264parse → avdec_h264 → raw RGB frames on a pipe, the elements
+  of tests/interop/test_video.py); a frame's time is when its last byte was read here (a
+  file's mtime would do no better than the kernel's 4 ms tick).
 
 Run (release build): target/venv-interop/bin/python tools/bench_video.py [--thermal]
 """
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import random
 import shutil
 import signal
 import socket
@@ -27,7 +29,6 @@ import sys
 import tempfile
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 from pymavlink import mavutil
@@ -91,15 +92,37 @@ def say(where: str, pid: int, counter: Counter, seconds: float):
     print(f"video thread {where}: {cpu:.1f} % of a core, {mbit:.2f} Mbit/s{also}")
 
 
-def corner(path: Path) -> np.ndarray:
-    img = np.frombuffer(path.read_bytes(), dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)
+def corner(frame: bytes) -> np.ndarray:
+    img = np.frombuffer(frame, dtype=np.uint8).reshape(HEIGHT, WIDTH, 3)
     return img[MODE_ROWS, MODE_COLS].astype(int)
 
 
+class Frames(threading.Thread):
+    """Reads the decoder's raw frames from its stdout; keeps each one's arrival time (wall
+    clock, s) and its HUD corner."""
+
+    def __init__(self, pipe):
+        super().__init__(daemon=True)
+        self.pipe = pipe
+        self.seen: list[tuple[float, np.ndarray]] = []
+
+    def run(self):
+        size = WIDTH * HEIGHT * 3
+        while True:
+            frame = bytearray()
+            while len(frame) < size:
+                chunk = self.pipe.read(size - len(frame))
+                if not chunk:
+                    return
+                frame += chunk
+            self.seen.append((time.time(), corner(bytes(frame))))
+
+
 def text_changed(a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether the HUD's text differs: many pixels changed a lot (the encoder's refinement of a
-    still picture changes a few levels, not text)."""
-    return int((np.abs(a - b).max(axis=2) > 64).sum()) > 30
+    """Whether the HUD's text differs: many pixels changed a lot. A switch between the two
+    modes' names changes 260–320 pixels of the corner by more than 64 levels; the encoder's
+    refinement of a still picture (and a key frame's new quantisation) changes far fewer."""
+    return int((np.abs(a - b).max(axis=2) > 64).sum()) > 150
 
 
 def main():
@@ -118,16 +141,10 @@ def main():
     if args.thermal:
         bench_link.VIDEO += ["--thermal", f"udp:127.0.0.1:{bench_link.free_port()}"]
     with tempfile.TemporaryDirectory() as state:
-        frames = Path(state) / "frames"
-        frames.mkdir()
+        frames = None
         counter = Counter(stream_port, decoder_port)
         counter.start()
-        decoder = subprocess.Popen(
-            ["gst-launch-1.0", "-q", "udpsrc", f"port={decoder_port}", f"caps={CAPS}",
-             "buffer-size=4194304", "!", "rtph264depay", "!", "h264parse", "!", "avdec_h264",
-             "!", "videoconvert", "!", "video/x-raw,format=RGB",
-             "!", "multifilesink", f"location={frames}/%06d.rgb"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+        decoder = None
         proc, m = bench_link.start(args.bin, "1", state)
         try:
             time.sleep(2)
@@ -140,37 +157,53 @@ def main():
                     break
             time.sleep(3)
             say("hovering 32 m over home facing north", proc.pid, counter, args.seconds)
-            # Latency: land first so that STABILIZE / ALT_HOLD do not move the picture.
+            # Latency: land first so that STABILIZE / ALT_HOLD do not move the picture. The
+            # decoder starts only now, so that it does not compete for the cores above (it
+            # joins late: a key frame comes within a second).
             m.set_mode("LAND")
             m.motors_disarmed_wait()
-            time.sleep(2)
+            decoder = subprocess.Popen(
+                ["gst-launch-1.0", "-q", "udpsrc", f"port={decoder_port}", f"caps={CAPS}",
+                 "buffer-size=4194304", "!", "rtph264depay", "!", "h264parse", "!", "avdec_h264",
+                 "!", "videoconvert", "!", "video/x-raw,format=RGB", "!", "fdsink", "fd=1"],
+                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+            frames = Frames(decoder.stdout)
+            frames.start()
+            time.sleep(3)
             sent = []
             for i in range(args.switches):
                 mode = ALT_HOLD if i % 2 == 0 else STABILIZE
                 sent.append(time.time())
+                if os.environ.get("BENCH_VIDEO_DEBUG"):
+                    print(f"sent {sent[-1]:.3f}")
                 m.mav.command_long_send(m.target_system, m.target_component,
                                         mavutil.mavlink.MAV_CMD_DO_SET_MODE, 0,
                                         mavutil.mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
                                         mode, 0, 0, 0, 0, 0)
-                time.sleep(0.4)
+                # A random pause: a fixed one (a whole number of frame periods) would keep
+                # every switch at the same phase of the frame clock.
+                time.sleep(random.uniform(0.4, 0.5))
             time.sleep(0.5)
         finally:
             proc.kill()
             proc.wait()
-            decoder.send_signal(signal.SIGINT)
-            try:
-                decoder.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                decoder.kill()
+            if decoder is not None:
+                decoder.send_signal(signal.SIGINT)
+                try:
+                    decoder.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    decoder.kill()
             counter.running = False
-        files = sorted(frames.glob("*.rgb"))
+        if frames is None:
+            sys.exit("the decoder did not start")
+        frames.join(timeout=5)
         changes, last = [], None
-        for f in files:
-            if f.stat().st_size != WIDTH * HEIGHT * 3:
-                continue
-            c = corner(f)
-            if last is not None and text_changed(c, last):
-                changes.append(f.stat().st_mtime)
+        for at, c in frames.seen:
+            if last is not None:
+                if os.environ.get("BENCH_VIDEO_DEBUG"):
+                    print(f"{at:.3f} {int((np.abs(c - last).max(axis=2) > 64).sum())}")
+                if text_changed(c, last):
+                    changes.append(at)
             last = c
         latency = []
         for t in sent:
@@ -179,7 +212,7 @@ def main():
                 latency.append((after[0] - t) * 1e3)
         if len(latency) < args.switches * 0.8:
             sys.exit(f"only {len(latency)} of {args.switches} mode switches were seen in the "
-                     f"{len(files)} decoded frames")
+                     f"{len(frames.seen)} decoded frames")
         latency.sort()
         print(f"end-to-end latency, mode switch sent -> first decoded frame showing it "
               f"({len(latency)} switches, speedup 1, 30 fps): median {statistics.median(latency):.1f} ms, "
