@@ -242,9 +242,12 @@ def test_the_picture_recovers_within_1_s_of_each_loss(sitl_factory, tmp_path):
         else:
             bursts.append([t, t])
     assert len(bursts) == cycles, bursts
+    # The clean receiver is stopped first: a picture the lossy one decoded after the clean
+    # one's last cannot be compared.
+    clean_last = max(frame_times(clean.frames()))
     corrupt = 0
-    for (start, end), nxt in zip(bursts, [b[0] for b in bursts[1:]] + [math.inf]):
-        after = [(t, p) for p, t in zip(lossy_frames, frame_times(lossy_frames)) if end < t < nxt]
+    for (start, end), nxt in zip(bursts, [b[0] for b in bursts[1:]] + [clean_last]):
+        after = [(t, p) for p, t in zip(lossy_frames, frame_times(lossy_frames)) if end < t <= nxt]
         late = [(t, p) for t, p in after if t > end + 1.0 + PIPELINE_S]
         assert late, f"no picture between 1 s after the burst ending {end:.2f} and the next"
         for t, p in late:
