@@ -178,6 +178,16 @@ fn smoke_darkens_the_wall_above_the_window() {
     );
 }
 
+/// The culling of `s`'s view, once its picture has been found equal to the unculled one.
+fn culled_as_unculled(r: &Renderer, s: &Snapshot, view: &str) -> Culling {
+    let culling = Culling::new(&r.pinhole(s), r.scene());
+    let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
+    r.draw(s, &culling, &mut a);
+    r.draw(s, &Culling::none(r.scene()), &mut b);
+    assert!(a == b, "{view}: culling changed the picture");
+    culling
+}
+
 #[test]
 fn culling_changes_no_pixel() {
     let visible = renderer(small());
@@ -199,12 +209,7 @@ fn culling_changes_no_pixel() {
             attitude,
         );
         s.tube_frd = Vector3::new(0.0, 0.0, 0.15);
-        let cam = r.pinhole(&s);
-        let culling = Culling::new(&cam, r.scene());
-        let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
-        r.draw(&s, &culling, &mut a);
-        r.draw(&s, &Culling::none(r.scene()), &mut b);
-        assert!(a == b, "view {view}: culling changed the picture");
+        let culling = culled_as_unculled(r, &s, &format!("view {view}"));
         let centre = cull::Tile {
             x0: 160.5,
             x1: 160.5,
@@ -240,15 +245,7 @@ fn culling_clips_a_wall_beside_the_lens() {
             Vector3::new(3.0 - gap, 0.5, -18.0),
             attitude,
         );
-        let cam = r.pinhole(&s);
-        let culling = Culling::new(&cam, r.scene());
-        let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
-        r.draw(&s, &culling, &mut a);
-        r.draw(&s, &Culling::none(r.scene()), &mut b);
-        assert!(
-            a == b,
-            "{gap} m off, yaw {yaw_deg}°: culling changed the picture"
-        );
+        let culling = culled_as_unculled(&r, &s, &format!("{gap} m off, yaw {yaw_deg}°"));
         if yaw_deg == 90.0 && pitch == 0.0 {
             // Looking east along it, the wall fills the left; the right edge shows none of it.
             let right = cull::Tile {
@@ -282,15 +279,7 @@ fn culling_holds_for_a_camera_on_the_ground() {
         );
         // The lens at the vehicle's centre of gravity.
         s.tube_frd = Vector3::zeros();
-        let cam = r.pinhole(&s);
-        let culling = Culling::new(&cam, r.scene());
-        let (mut a, mut b) = (Image::new(2, 2), Image::new(2, 2));
-        r.draw(&s, &culling, &mut a);
-        r.draw(&s, &Culling::none(r.scene()), &mut b);
-        assert!(
-            a == b,
-            "{height} m up, yaw {yaw_deg}°: culling changed the picture"
-        );
+        let culling = culled_as_unculled(&r, &s, &format!("{height} m up, yaw {yaw_deg}°"));
         if yaw_deg == 180.0 {
             // Facing away from the wall: the picture's centre cannot show the building.
             let centre = cull::Tile {

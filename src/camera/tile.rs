@@ -223,11 +223,7 @@ fn paint_with<P: Palette, const SMOKE: bool>(
             if hit.t.is_finite() {
                 value = palette.blend(value, haze, hazing(hit.t));
             }
-            if SMOKE && let Some(s) = smoke(pen.rays, pen.moment, d, hit.t, pen.sheets) {
-                let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
-                value = palette.blend(value, plume, s.alpha);
-            }
-            out.copy_from_slice(&palette.rgb(value));
+            out.copy_from_slice(&behind_smoke::<P, SMOKE>(pen, d, hit.t, value));
         }
     }
 }
@@ -260,12 +256,8 @@ fn paint_ground<P: Palette, const SMOKE: bool>(
         for (i, out) in row.chunks_exact_mut(3).enumerate() {
             let d = grid.ray(span.x0 + i as u32, y);
             let value = surface::ground(rays, moment, palette, o + d * t[i], per_m[i]);
-            let mut value = palette.blend(value, haze, fog[i]);
-            if SMOKE && let Some(s) = smoke(rays, moment, d, t[i], pen.sheets) {
-                let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
-                value = palette.blend(value, plume, s.alpha);
-            }
-            out.copy_from_slice(&palette.rgb(value));
+            let value = palette.blend(value, haze, fog[i]);
+            out.copy_from_slice(&behind_smoke::<P, SMOKE>(pen, d, t[i], value));
         }
     }
 }
@@ -281,7 +273,6 @@ fn paint_sky<P: Palette, const SMOKE: bool>(
 ) {
     const LANES: usize = TILE as usize;
     let (rays, palette) = (pen.rays, pen.palette);
-    let haze = palette.haze();
     let mut inv_len = [0.0f32; LANES];
     for y in span.y0..span.y1 {
         for (i, inv) in inv_len.iter_mut().enumerate() {
@@ -290,14 +281,27 @@ fn paint_sky<P: Palette, const SMOKE: bool>(
         let row = &mut image.row_mut(y)[span.x0 as usize * 3..span.x1 as usize * 3];
         for (i, out) in row.chunks_exact_mut(3).enumerate() {
             let d = grid.ray(span.x0 + i as u32, y);
-            let mut value = surface::sky(rays, palette, d, inv_len[i]);
-            if SMOKE && let Some(s) = smoke(rays, pen.moment, d, f32::INFINITY, pen.sheets) {
-                let plume = palette.blend(palette.smoke(&s), haze, hazing(s.t));
-                value = palette.blend(value, plume, s.alpha);
-            }
-            out.copy_from_slice(&palette.rgb(value));
+            let value = surface::sky(rays, palette, d, inv_len[i]);
+            out.copy_from_slice(&behind_smoke::<P, SMOKE>(pen, d, f32::INFINITY, value));
         }
     }
+}
+
+/// The pixel's colour: `value`, of the surface `t` m along the ray `d`, behind the smoke of
+/// the pen's sheets when `SMOKE`.
+#[inline(always)]
+fn behind_smoke<P: Palette, const SMOKE: bool>(
+    pen: &Pen<P>,
+    d: V3,
+    t: f32,
+    mut value: P::Value,
+) -> [u8; 3] {
+    let palette = pen.palette;
+    if SMOKE && let Some(s) = smoke(pen.rays, pen.moment, d, t, pen.sheets) {
+        let plume = palette.blend(palette.smoke(&s), palette.haze(), hazing(s.t));
+        value = palette.blend(value, plume, s.alpha);
+    }
+    palette.rgb(value)
 }
 
 /// How much of the haze's colour a surface `depth` m ahead takes.
